@@ -1,0 +1,165 @@
+#include "cli_options.h"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+namespace catmull::cli {
+
+namespace {
+
+// "X,Y,Z" (or with `min`..`max` components) into floats; throws
+// CLI::ValidationError with the flag's name on anything else.
+std::vector<float> parse_list(const std::string& flag, const std::string& text, size_t min_n,
+                              size_t max_n) {
+  std::vector<float> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      const float f = std::stof(item, &used);
+      if (used != item.size() || !std::isfinite(f)) throw std::invalid_argument(item);
+      v.push_back(f);
+    } catch (const std::exception&) {
+      throw CLI::ValidationError(flag, "'" + text + "' is not a list of finite numbers");
+    }
+  }
+  if (v.size() < min_n || v.size() > max_n)
+    throw CLI::ValidationError(flag, "'" + text + "' needs " + std::to_string(min_n) +
+                                         (min_n == max_n ? "" : " to " + std::to_string(max_n)) +
+                                         " comma-separated numbers");
+  return v;
+}
+
+glm::vec3 parse_vec3(const std::string& flag, const std::string& text) {
+  const auto v = parse_list(flag, text, 3, 3);
+  return glm::vec3(v[0], v[1], v[2]);
+}
+
+template <class E>
+CLI::Option* add_enum(CLI::App& app, const std::string& name, E& target,
+                      const std::map<std::string, E>& names, const std::string& help) {
+  return app.add_option(name, target, help)->transform(CLI::CheckedTransformer(names, CLI::ignore_case));
+}
+
+}  // namespace
+
+int parse_command_line(int argc, char** argv, RenderCommand& out) {
+  CLI::App app{"catmull: a CPU triangle rasterizer that renders 3D models to images", "catmull"};
+  app.require_subcommand(1);
+  CLI::App* render = app.add_subcommand("render", "render a model (or the built-in scene) to PNG");
+  RenderOptions& o = out.options;
+
+  std::string resolution, position, focal, up, background, near_text, far_text;
+  std::vector<std::string> aov_specs;
+  std::optional<DepthFunc> depth_func;
+  bool no_depth_write = false;
+  render->add_option("model", out.model, "model file (.ply); none: the built-in scene");
+  render->add_option("-o,--output", out.output, "output PNG (default render.png)");
+  render->add_option("--resolution", resolution, "W,H in pixels (default 1280,720)");
+  render->add_option("--camera-position", position, "X,Y,Z");
+  render->add_option("--camera-focal-point", focal, "X,Y,Z");
+  render->add_option("--camera-view-up", up, "X,Y,Z");
+  render->add_option("--camera-view-angle", out.camera_view_angle, "vertical field of view, degrees");
+  render->add_option("--near", near_text, "near plane distance (> 0)");
+  render->add_option("--far", far_text, "far plane distance, or inf");
+  render->add_flag("--ndc", o.ndc, "positions are clip coordinates with w = 1 (no camera)");
+  add_enum(*render, "--raster", o.rasterizer,
+           {{"edge", Rasterizer::kEdge}, {"scanline", Rasterizer::kScanline}},
+           "edge (default) or scanline");
+  add_enum(*render, "--depth", o.depth_mode,
+           {{"reversed", DepthMode::kReversed}, {"standard", DepthMode::kStandard}},
+           "reversed (default) or standard");
+  render->add_option("--depth-func", depth_func, "never|less|lequal|equal|greater|gequal|always")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, DepthFunc>{{"never", DepthFunc::kNever}, {"less", DepthFunc::kLess},
+                                           {"lequal", DepthFunc::kLEqual}, {"equal", DepthFunc::kEqual},
+                                           {"greater", DepthFunc::kGreater}, {"gequal", DepthFunc::kGEqual},
+                                           {"always", DepthFunc::kAlways}},
+          CLI::ignore_case));
+  render->add_flag("--no-depth-write", no_depth_write, "test depth but do not write it");
+  add_enum(*render, "--interp", o.interpolation,
+           {{"perspective", Interpolation::kPerspective}, {"affine", Interpolation::kAffine}},
+           "perspective (default) or affine");
+  add_enum(*render, "--shading", o.shading,
+           {{"unlit", Shading::kUnlit}, {"flat", Shading::kFlat}, {"gouraud", Shading::kGouraud},
+            {"phong", Shading::kPhong}, {"blinn", Shading::kBlinn}, {"normal", Shading::kNormal},
+            {"depth", Shading::kDepth}},
+           "unlit|flat|gouraud|phong|blinn (default)|normal|depth");
+  add_enum(*render, "--cull", o.cull,
+           {{"none", CullMode::kNone}, {"back", CullMode::kBack}, {"front", CullMode::kFront}},
+           "none (default), back or front");
+  render->add_option("--background", background, "R,G,B[,A], linear 0..1 (default 0.05,0.05,0.05,1)");
+  render->add_option("--threads", o.threads, "worker threads (default 0: all cores)")
+      ->check(CLI::Range(0, 1024));
+  render->add_option("--aov", aov_specs, "NAME=FILE.npy, NAME one of depth|id|bary|normal|overdraw");
+  render->add_option("--frames", out.frames, "render N timed frames after a warm-up, print timings")
+      ->check(CLI::Range(1, 100000));
+
+  try {
+    app.parse(argc, argv);
+    if (!resolution.empty()) {
+      const auto v = parse_list("--resolution", resolution, 2, 2);
+      if (v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))
+        throw CLI::ValidationError("--resolution", "'" + resolution + "' must be whole pixels");
+      if (v[0] < 1 || v[1] < 1)
+        throw CLI::ValidationError("--resolution", "'" + resolution + "' must be positive");
+      if (v[0] > 1e9f || v[1] > 1e9f)
+        throw CLI::ValidationError("--resolution", "'" + resolution + "' is too large");
+      o.width = int(v[0]);
+      o.height = int(v[1]);
+    }
+    if (!position.empty()) out.camera_position = parse_vec3("--camera-position", position);
+    if (!focal.empty()) out.camera_focal_point = parse_vec3("--camera-focal-point", focal);
+    if (!up.empty()) out.camera_view_up = parse_vec3("--camera-view-up", up);
+    if (!near_text.empty()) out.near = parse_list("--near", near_text, 1, 1)[0];
+    if (!far_text.empty()) {
+      if (far_text == "inf" || far_text == "infinity") {
+        out.far = INFINITY;
+      } else {
+        out.far = parse_list("--far", far_text, 1, 1)[0];
+      }
+    }
+    if (!background.empty()) {
+      const auto v = parse_list("--background", background, 3, 4);
+      o.background = glm::vec4(v[0], v[1], v[2], v.size() > 3 ? v[3] : 1.0f);
+    }
+    if (depth_func) o.depth_func = depth_func;
+    o.depth_write = !no_depth_write;
+    const std::map<std::string, Aov> aov_names = {{"depth", kAovDepth}, {"id", kAovId},
+                                                  {"bary", kAovBary}, {"normal", kAovNormal},
+                                                  {"overdraw", kAovOverdraw}};
+    for (const std::string& spec : aov_specs) {
+      const size_t eq = spec.find('=');
+      if (eq == std::string::npos || eq + 1 == spec.size())
+        throw CLI::ValidationError("--aov", "'" + spec + "' must be NAME=FILE.npy");
+      const auto it = aov_names.find(spec.substr(0, eq));
+      if (it == aov_names.end())
+        throw CLI::ValidationError("--aov", "unknown AOV '" + spec.substr(0, eq) +
+                                                "' (depth, id, bary, normal, overdraw)");
+      const std::string path = spec.substr(eq + 1);
+      if (path.size() < 4 || path.substr(path.size() - 4) != ".npy")
+        throw CLI::ValidationError("--aov", "'" + path + "': only .npy output is supported so far");
+      out.aovs.push_back({it->second, path});
+      o.aovs |= it->second;
+    }
+  } catch (const CLI::CallForHelp&) {
+    std::fputs(app.help().c_str(), stdout);
+    return -1;
+  } catch (const CLI::CallForAllHelp&) {
+    std::fputs(app.help("", CLI::AppFormatMode::All).c_str(), stdout);
+    return -1;
+  } catch (const CLI::ParseError& e) {
+    std::string msg = e.what();
+    std::fprintf(stderr, "catmull: error: %s\n", msg.c_str());
+    std::fprintf(stderr, "run 'catmull render --help' for the options\n");
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace catmull::cli

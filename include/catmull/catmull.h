@@ -1,0 +1,12 @@
+// catmull/catmull.h: everything in the public API.
+#pragma once
+
+#include "catmull/builtin_scene.h"
+#include "catmull/camera.h"
+#include "catmull/framebuffer.h"
+#include "catmull/limits.h"
+#include "catmull/options.h"
+#include "catmull/output.h"
+#include "catmull/renderer.h"
+#include "catmull/result.h"
+#include "catmull/scene.h"

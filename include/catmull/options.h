@@ -1,0 +1,80 @@
+// catmull/options.h: runtime pipeline state. Every option is data, never a
+// macro; the defaults are the ones conventions.md names.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+#include <glm/glm.hpp>
+
+namespace catmull {
+
+// Two rasterizers behind one interface; they cover exactly the same samples.
+enum class Rasterizer {
+  kEdge,      // bounding box + integer edge functions (the GPU way)
+  kScanline,  // sort by y, split at the middle vertex, walk both edges, fill spans
+};
+
+enum class DepthMode {
+  kReversed,  // clip z in [0, w], near -> 1, far -> 0, default test GREATER
+  kStandard,  // gluPerspective, near -> 0, far -> 1, default test LESS
+};
+
+// Compares stored values literally: kLess passes when new < stored.
+enum class DepthFunc { kNever, kLess, kLEqual, kEqual, kGreater, kGEqual, kAlways };
+
+enum class Interpolation {
+  kPerspective,  // attr/w and 1/w interpolated in screen space, divided per sample
+  kAffine,       // screen-linear: shows the texture warping of early software renderers
+};
+
+enum class Shading {
+  kUnlit,    // base colour, no lighting
+  kFlat,     // headlight Blinn-Phong once per triangle, face normal, at the centroid
+  kGouraud,  // headlight Blinn-Phong per vertex, colour interpolated
+  kPhong,    // per-sample Phong reflection (R.V, exponent 8) with the headlight
+  kBlinn,    // conventions.md's headlight Blinn-Phong, per sample
+  kNormal,   // world normal as colour, n * 0.5 + 0.5 (not sRGB-encoded)
+  kDepth,    // eye depth as grey, near white, far black, over the covered range
+};
+
+enum class CullMode { kNone, kBack, kFront };
+
+// Arbitrary output variables (conventions.md, "Outputs"). A bit set means
+// the Framebuffer holds that buffer after a render.
+enum Aov : uint32_t {
+  kAovNone = 0,
+  kAovDepth = 1u << 0,     // float32 eye depth, 0 where empty
+  kAovId = 1u << 1,        // uint32 triangle id, 0xFFFFFFFF where empty
+  kAovBary = 1u << 2,      // float32 x2 (b1, b2), 0 where empty
+  kAovNormal = 1u << 3,    // float32 x3 world normal, 0 where empty
+  kAovOverdraw = 1u << 4,  // uint32 triangles covering the sample, any depth
+  kAovAll = 0x1f,
+};
+
+struct RenderOptions {
+  int width = 1280;
+  int height = 720;
+  Rasterizer rasterizer = Rasterizer::kEdge;
+  DepthMode depth_mode = DepthMode::kReversed;
+  std::optional<DepthFunc> depth_func;  // unset: kGreater (reversed) or kLess (standard)
+  bool depth_write = true;
+  Interpolation interpolation = Interpolation::kPerspective;
+  Shading shading = Shading::kBlinn;
+  CullMode cull = CullMode::kNone;
+  bool clip_far = true;             // false: no far plane (as with far = infinity)
+  glm::vec4 background{0.05f, 0.05f, 0.05f, 1.0f};  // linear RGBA
+  // Positions are clip coordinates with w = 1: no camera, z is OpenGL NDC,
+  // depth standard unless kReversed is asked for explicitly (then the
+  // z-buffer stores (1 - z_ndc) / 2 and tests GREATER).
+  bool ndc = false;
+  int threads = 0;  // 0: all cores. The image never depends on it.
+  uint32_t aovs = kAovNone;
+
+  DepthFunc effective_depth_func() const {
+    if (depth_func) return *depth_func;
+    return depth_mode == DepthMode::kReversed ? DepthFunc::kGreater : DepthFunc::kLess;
+  }
+};
+
+}  // namespace catmull

@@ -1,0 +1,55 @@
+// catmull/renderer.h: the pipeline, scene -> vertex stage -> clip -> setup ->
+// raster -> depth -> shade -> targets, behind one call.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "catmull/camera.h"
+#include "catmull/framebuffer.h"
+#include "catmull/options.h"
+#include "catmull/result.h"
+#include "catmull/scene.h"
+
+namespace catmull {
+
+struct RenderStats {
+  uint64_t triangles_in = 0;         // triangles submitted
+  uint64_t triangles_nonfinite = 0;  // dropped: a NaN/Inf position (input or clip space)
+  uint64_t triangles_clipped = 0;    // crossed a clip plane (near, far, guard band)
+  uint64_t triangles_culled = 0;     // dropped by face culling
+  uint64_t triangles_degenerate = 0; // zero area after snapping
+  uint64_t triangles_rasterized = 0; // set up and sent to the rasterizer (after clipping)
+  uint64_t fragments = 0;            // samples covered
+  uint64_t fragments_shaded = 0;     // samples that passed the depth test
+};
+
+// Checks what a render would be refused for, before anything is allocated:
+// resolution (1..kMaxImageSide per side), thread count, camera.
+Result<void> validate(const RenderOptions& options, const Camera& camera);
+
+// Checks a scene: attribute arrays of the right length, indices in range.
+// NaN/Inf positions are not an error (those triangles are dropped and counted).
+Result<void> validate(const Scene& scene);
+
+class Renderer {
+ public:
+  Renderer();
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Clears `target` (resized to options.width x options.height, with the AOV
+  // buffers of options.aovs) and renders `scene` into it. The camera is
+  // ignored when options.ndc is set. Scratch memory is kept in the Renderer
+  // and reused by the next call. Not thread-safe: one render at a time per
+  // Renderer; it uses options.threads worker threads inside.
+  Result<RenderStats> render(const Scene& scene, const Camera& camera,
+                             const RenderOptions& options, Framebuffer& target);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace catmull

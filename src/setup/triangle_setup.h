@@ -1,0 +1,74 @@
+// Triangle setup: perspective divide, viewport, snapping to 1/256 pixel,
+// orientation and culling, bounding box, and the plane equations of depth,
+// 1/w and every varying (conventions.md, "Window and pixels" and
+// "Interpolation arithmetic"). Runs once per (clipped) triangle; every
+// rasterizer and every later fast path consumes the same SetupTriangle, so
+// they all evaluate the same planes at the same sample offsets.
+#pragma once
+
+#include <cstdint>
+
+#include "catmull/options.h"
+#include "catmull/scene.h"
+#include "geometry/vertex_stage.h"
+
+namespace catmull::detail {
+
+// v(dx, dy) = v0 + dvdx * dx + dvdy * dy, in float32, in that order; dx, dy
+// are the sample's offsets from snapped vertex 0 in pixels (exact: multiples
+// of 1/256 below 2^16).
+struct Plane {
+  float v0 = 0.0f;
+  float dvdx = 0.0f;
+  float dvdy = 0.0f;
+  float at(float dx, float dy) const {
+    const float a = dvdx * dx;
+    const float b = dvdy * dy;
+    return (v0 + a) + b;
+  }
+};
+
+struct SetupTriangle {
+  // Snapped window coordinates in 1/256 pixel, y down, ordered so that the
+  // doubled signed area (x1-x0)(y2-y0) - (x2-x0)(y1-y0) is > 0 (clockwise
+  // on screen). Vertex 0 is the triangle's first vertex.
+  int32_t x[3];
+  int32_t y[3];
+  int64_t area2;
+  // Pixel bounding box of the samples it may cover, clamped to the image,
+  // inclusive; never empty for a triangle that setup keeps.
+  int min_x, min_y, max_x, max_y;
+  uint32_t id;        // triangle id in the flattened scene
+  uint32_t mesh;      // index of the mesh it came from
+  bool back_facing;   // clockwise in NDC
+  Plane depth;        // window depth, before polygon offset
+  float depth_offset; // added to depth per sample, then clamped to [0, 1]
+  Plane inv_w;        // 1 / w_clip
+  Plane var[kNumVaryings];  // varying / w (perspective) or varying (affine)
+  glm::vec4 flat_color;     // Shading::kFlat only: linear RGBA
+};
+
+struct SetupParams {
+  int width = 0;
+  int height = 0;
+  bool reversed_z = false;    // window depth = z_clip / w (else (z_ndc + 1) / 2)
+  bool ndc_reversed = false;  // --ndc with reversed depth: (1 - z_ndc) / 2
+  Interpolation interpolation = Interpolation::kPerspective;
+  CullMode cull = CullMode::kNone;
+  PolygonOffset offset;
+};
+
+enum class SetupResult { kKept, kCulled, kDegenerate, kEmpty };
+
+// Sets up triangle (a, b, c) into `out`. kDegenerate: zero area after
+// snapping; kEmpty: covers no sample of the image's bounding box.
+SetupResult setup_triangle(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c,
+                           const SetupParams& params, SetupTriangle& out);
+
+// The offset (signed, in window-depth units) that polygon offset adds for
+// depth plane `depth` with vertex depths d[3] (conventions.md, "Polygon
+// offset"): factor * max(|dz/dx|, |dz/dy|) + units * r, negated for
+// reversed depth so that positive values always push away from the eye.
+float polygon_offset(const Plane& depth, const float d[3], PolygonOffset offset, bool reversed);
+
+}  // namespace catmull::detail

@@ -1,0 +1,79 @@
+#include "shading/shading.h"
+
+#include <algorithm>
+
+namespace catmull::detail {
+
+glm::vec3 blinn_phong(const glm::vec3& base, const glm::vec3& n, const glm::vec3& l,
+                      const glm::vec3& v) {
+  const float ndotl = glm::dot(n, l);
+  glm::vec3 c = base * (0.1f + std::max(ndotl, 0.0f));
+  if (ndotl > 0.0f) {
+    const glm::vec3 h = safe_normalize(l + v);
+    c += glm::vec3(0.3f * std::pow(std::max(glm::dot(n, h), 0.0f), 32.0f));
+  }
+  return c;
+}
+
+glm::vec3 phong(const glm::vec3& base, const glm::vec3& n, const glm::vec3& l, const glm::vec3& v) {
+  const float ndotl = glm::dot(n, l);
+  glm::vec3 c = base * (0.1f + std::max(ndotl, 0.0f));
+  if (ndotl > 0.0f) {
+    const glm::vec3 r = 2.0f * ndotl * n - l;
+    c += glm::vec3(0.3f * std::pow(std::max(glm::dot(r, v), 0.0f), 8.0f));
+  }
+  return c;
+}
+
+uint8_t encode_srgb8(float linear) {
+  float c = linear > 0.0f ? (linear < 1.0f ? linear : 1.0f) : 0.0f;  // NaN -> 0
+  c = c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+  return uint8_t(c * 255.0f + 0.5f);
+}
+
+float decode_srgb8(uint8_t encoded) {
+  const float c = float(encoded) / 255.0f;
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+void shade_fragment(Shading mode, const float* var, bool back_facing, const glm::vec4& flat,
+                    const Lighting& lighting, uint8_t out[4]) {
+  const glm::vec4 base(var[kVarColor], var[kVarColor + 1], var[kVarColor + 2], var[kVarColor + 3]);
+  glm::vec3 rgb(0.0f);
+  switch (mode) {
+    case Shading::kUnlit:
+    case Shading::kGouraud:  // lit per vertex already
+      rgb = glm::vec3(base);
+      break;
+    case Shading::kFlat:
+      rgb = glm::vec3(flat);
+      break;
+    case Shading::kPhong:
+    case Shading::kBlinn: {
+      glm::vec3 n = safe_normalize(glm::vec3(var[kVarNormal], var[kVarNormal + 1], var[kVarNormal + 2]));
+      if (back_facing) n = -n;
+      const glm::vec3 p(var[kVarPosition], var[kVarPosition + 1], var[kVarPosition + 2]);
+      const glm::vec3 v = lighting.view_dir(p);
+      rgb = mode == Shading::kBlinn ? blinn_phong(glm::vec3(base), n, lighting.light_dir, v)
+                                    : phong(glm::vec3(base), n, lighting.light_dir, v);
+      break;
+    }
+    case Shading::kNormal: {
+      const glm::vec3 n = safe_normalize(glm::vec3(var[kVarNormal], var[kVarNormal + 1], var[kVarNormal + 2]));
+      out[0] = encode_unorm8(n.x * 0.5f + 0.5f);
+      out[1] = encode_unorm8(n.y * 0.5f + 0.5f);
+      out[2] = encode_unorm8(n.z * 0.5f + 0.5f);
+      out[3] = 255;
+      return;
+    }
+    case Shading::kDepth:  // written by a pass over the depth AOV after rasterization
+      rgb = glm::vec3(0.0f);
+      break;
+  }
+  out[0] = encode_srgb8(rgb.r);
+  out[1] = encode_srgb8(rgb.g);
+  out[2] = encode_srgb8(rgb.b);
+  out[3] = 255;
+}
+
+}  // namespace catmull::detail

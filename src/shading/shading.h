@@ -1,0 +1,63 @@
+// The built-in shaders. Colours are linear RGB until encode_srgb8.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include <glm/glm.hpp>
+
+#include "catmull/options.h"
+#include "geometry/vertex_stage.h"
+
+namespace catmull::detail {
+
+// What lighting needs to know of the camera. The headlight is directional:
+// L = normalize(eye - target). With --ndc there is no camera: L and the view
+// direction are both -z in NDC (towards the viewer), eye_at_infinity is set.
+struct Lighting {
+  glm::vec3 light_dir{0.0f, 0.0f, 1.0f};  // unit, towards the light
+  glm::vec3 eye{0.0f};
+  bool eye_at_infinity = false;
+
+  glm::vec3 view_dir(const glm::vec3& p) const {  // unit, from p towards the eye
+    if (eye_at_infinity) return light_dir;
+    const glm::vec3 v = eye - p;
+    const float len = glm::length(v);
+    return len > 0.0f ? v / len : light_dir;
+  }
+};
+
+// conventions.md's headlight Blinn-Phong:
+// c = base (0.1 + max(N.L, 0)) + 0.3 max(N.H, 0)^32, specular only where N.L > 0.
+glm::vec3 blinn_phong(const glm::vec3& base, const glm::vec3& n, const glm::vec3& l,
+                      const glm::vec3& v);
+
+// Phong reflection with the same headlight: the specular term is
+// 0.3 max(R.V, 0)^8 with R = reflect(-L, N) (exponent 8 ~ Blinn's 32).
+glm::vec3 phong(const glm::vec3& base, const glm::vec3& n, const glm::vec3& l,
+                const glm::vec3& v);
+
+// Unit vector, or zero for a zero (or non-finite) vector.
+inline glm::vec3 safe_normalize(const glm::vec3& v) {
+  const float len2 = glm::dot(v, v);
+  if (!(len2 > 0.0f) || !std::isfinite(len2)) return glm::vec3(0.0f);
+  return v / std::sqrt(len2);
+}
+
+// Linear [0, 1] (clamped) to 8-bit sRGB, rounded to nearest.
+uint8_t encode_srgb8(float linear);
+// 8-bit sRGB to linear.
+float decode_srgb8(uint8_t encoded);
+// Clamped [0, 1] to 8 bits without encoding (alpha, normal and depth views).
+inline uint8_t encode_unorm8(float v) {
+  v = v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f;  // NaN -> 0
+  return uint8_t(v * 255.0f + 0.5f);
+}
+
+// The colour of one fragment, linear RGBA, from its interpolated varyings
+// `var` (kNumVaryings floats). `flat` is the triangle's kFlat colour.
+// Returns RGBA8 packed as 4 bytes in `out` (sRGB-encoded, except kNormal).
+void shade_fragment(Shading mode, const float* var, bool back_facing, const glm::vec4& flat,
+                    const Lighting& lighting, uint8_t out[4]);
+
+}  // namespace catmull::detail
