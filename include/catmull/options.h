@@ -35,7 +35,7 @@ enum class Shading {
   kPhong,    // per-sample Phong reflection (R.V, exponent 8) with the headlight
   kBlinn,    // conventions.md's headlight Blinn-Phong, per sample
   kNormal,   // world normal as colour, n * 0.5 + 0.5 (not sRGB-encoded)
-  kDepth,    // eye depth as grey, near white, far black, over the covered range
+  kDepth,    // inverse eye depth as grey over the covered range: near white, far black
 };
 
 enum class CullMode { kNone, kBack, kFront };

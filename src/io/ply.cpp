@@ -16,6 +16,8 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <new>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -58,14 +60,22 @@ bool parse_scalar_type(std::string_view name, ScalarType& type) {
     ScalarType type;
   };
   static constexpr std::array<Entry, 16> kTypes = {{
-      {"char", ScalarType::kInt8},      {"int8", ScalarType::kInt8},
-      {"uchar", ScalarType::kUint8},    {"uint8", ScalarType::kUint8},
-      {"short", ScalarType::kInt16},    {"int16", ScalarType::kInt16},
-      {"ushort", ScalarType::kUint16},  {"uint16", ScalarType::kUint16},
-      {"int", ScalarType::kInt32},      {"int32", ScalarType::kInt32},
-      {"uint", ScalarType::kUint32},    {"uint32", ScalarType::kUint32},
-      {"float", ScalarType::kFloat32},  {"float32", ScalarType::kFloat32},
-      {"double", ScalarType::kFloat64}, {"float64", ScalarType::kFloat64},
+      {"char", ScalarType::kInt8},
+      {"int8", ScalarType::kInt8},
+      {"uchar", ScalarType::kUint8},
+      {"uint8", ScalarType::kUint8},
+      {"short", ScalarType::kInt16},
+      {"int16", ScalarType::kInt16},
+      {"ushort", ScalarType::kUint16},
+      {"uint16", ScalarType::kUint16},
+      {"int", ScalarType::kInt32},
+      {"int32", ScalarType::kInt32},
+      {"uint", ScalarType::kUint32},
+      {"uint32", ScalarType::kUint32},
+      {"float", ScalarType::kFloat32},
+      {"float32", ScalarType::kFloat32},
+      {"double", ScalarType::kFloat64},
+      {"float64", ScalarType::kFloat64},
   }};
   for (const Entry& entry : kTypes) {
     if (entry.name == name) {
@@ -164,7 +174,13 @@ std::string printable(std::string_view token) {
   return out;
 }
 
+// Integers (the usual case: indices, counts) in full, anything else in the
+// shortest form that round-trips.
 std::string format_number(double value) {
+  constexpr double kIntegerLimit = 1e18;  // within int64
+  if (value == std::floor(value) && std::fabs(value) < kIntegerLimit) {
+    return std::to_string(static_cast<int64_t>(value));
+  }
   std::array<char, 32> buffer{};
   auto [end, ec] = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
   if (ec != std::errc()) return "?";
@@ -331,14 +347,22 @@ class BinaryReader {
  private:
   static double decode(ScalarType type, const unsigned char* bytes) {
     switch (type) {
-      case ScalarType::kInt8: return load<int8_t>(bytes);
-      case ScalarType::kUint8: return load<uint8_t>(bytes);
-      case ScalarType::kInt16: return load<int16_t>(bytes);
-      case ScalarType::kUint16: return load<uint16_t>(bytes);
-      case ScalarType::kInt32: return load<int32_t>(bytes);
-      case ScalarType::kUint32: return load<uint32_t>(bytes);
-      case ScalarType::kFloat32: return load<float>(bytes);
-      case ScalarType::kFloat64: return load<double>(bytes);
+      case ScalarType::kInt8:
+        return load<int8_t>(bytes);
+      case ScalarType::kUint8:
+        return load<uint8_t>(bytes);
+      case ScalarType::kInt16:
+        return load<int16_t>(bytes);
+      case ScalarType::kUint16:
+        return load<uint16_t>(bytes);
+      case ScalarType::kInt32:
+        return load<int32_t>(bytes);
+      case ScalarType::kUint32:
+        return load<uint32_t>(bytes);
+      case ScalarType::kFloat32:
+        return load<float>(bytes);
+      case ScalarType::kFloat64:
+        return load<double>(bytes);
     }
     return 0.0;
   }
@@ -528,9 +552,9 @@ class DataParser {
     uint64_t max_records = reader_.max_records(min_bytes, min_values);
     if (Reader::kRefuseOversizedCounts && element.count > max_records) {
       return fail(element.name + " count " + std::to_string(element.count) +
-                  " is more than the file can hold (at least " + std::to_string(min_bytes) +
-                  " bytes each, room for " + std::to_string(max_records) +
-                  "): truncated or corrupt file");
+                  " is more than the rest of the file can hold (at most " +
+                  std::to_string(max_records) + " " + plural(element.name) + " of at least " +
+                  std::to_string(min_bytes) + " bytes): truncated or corrupt file");
     }
     return std::min(element.count, max_records);
   }
@@ -741,7 +765,7 @@ class DataParser {
   double bad_count_ = 0.0;     // the last list count refused, for messages
 };
 
-// Reads the whole file; an empty string with a message in `error` on failure.
+// Reads the whole file into `data`; false, with the problem in `error`, on failure.
 bool read_file(const std::string& path, std::string& data, std::string& error) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
@@ -770,9 +794,7 @@ bool read_file(const std::string& path, std::string& data, std::string& error) {
   return true;
 }
 
-}  // namespace
-
-Result<Mesh> read_ply(const std::string& path) {
+Result<Mesh> read_ply_unguarded(const std::string& path) {
   std::string data;
   std::string problem;
   if (!read_file(path, data, problem)) return make_error(path + ": " + problem);
@@ -813,6 +835,20 @@ Result<Mesh> read_ply(const std::string& path) {
   }
   if (!parsed.ok()) return parsed.error();
   return mesh;
+}
+
+}  // namespace
+
+Result<Mesh> read_ply(const std::string& path) {
+  // Every allocation is bounded by the file's size, but a file larger than
+  // memory (or its mesh) must still give an error, not an exception.
+  try {
+    return read_ply_unguarded(path);
+  } catch (const std::bad_alloc&) {
+    return make_error(path + ": out of memory while reading the file");
+  } catch (const std::length_error&) {
+    return make_error(path + ": file too large to read");
+  }
 }
 
 }  // namespace catmull::io

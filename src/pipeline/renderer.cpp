@@ -158,17 +158,20 @@ glm::vec4 corner_base(const Mesh& mesh, uint32_t i) {
 }
 
 void write_depth_view(Framebuffer& fb) {
-  // Shading::kDepth: eye depth as grey over the covered range, near white.
-  float lo = INFINITY, hi = -INFINITY;
+  // Shading::kDepth: grey from inverse eye depth over the covered range,
+  // near white, far black. Inverse depth (what a perspective z-buffer holds)
+  // keeps near objects readable in front of a floor that reaches the horizon.
+  float lo = INFINITY, hi = 0.0f;  // of 1 / depth
   for (size_t i = 0; i < fb.pixel_count(); ++i) {
-    if (fb.id[i] == kNoTriangle) continue;
-    lo = std::min(lo, fb.depth[i]);
-    hi = std::max(hi, fb.depth[i]);
+    if (fb.id[i] == kNoTriangle || !(fb.depth[i] > 0.0f)) continue;
+    lo = std::min(lo, 1.0f / fb.depth[i]);
+    hi = std::max(hi, 1.0f / fb.depth[i]);
   }
   const float range = hi > lo ? hi - lo : 1.0f;
   for (size_t i = 0; i < fb.pixel_count(); ++i) {
     if (fb.id[i] == kNoTriangle) continue;
-    const uint8_t g = encode_unorm8(1.0f - (fb.depth[i] - lo) / range);
+    const float inv = fb.depth[i] > 0.0f ? 1.0f / fb.depth[i] : lo;
+    const uint8_t g = encode_unorm8((inv - lo) / range);
     uint8_t* c = fb.color.data() + 4 * i;
     c[0] = c[1] = c[2] = g;
     c[3] = 255;

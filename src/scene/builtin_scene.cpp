@@ -3,13 +3,13 @@
 // recedes to the horizon (perspective-correct interpolation, aliasing), a
 // curved shaded surface, interpenetrating solids (the depth test) and a
 // coplanar pair (polygon offset). World units, +Y up, the floor at y = 0.
+#include "catmull/builtin_scene.h"
+
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
 #include <utility>
-
-#include "catmull/builtin_scene.h"
 
 namespace catmull {
 namespace {
@@ -27,7 +27,7 @@ constexpr glm::vec4 kTeapotColor{0.8f, 0.22f, 0.06f, 1.0f};  // warm red-orange
 constexpr glm::vec4 kBoxAColor{0.1f, 0.35f, 0.8f, 1.0f};  // blue
 constexpr glm::vec4 kBoxBColor{0.2f, 0.7f, 0.25f, 1.0f};  // green
 
-constexpr glm::vec4 kCoplanarBackColor{0.9f, 0.75f, 0.1f, 1.0f};  // yellow
+constexpr glm::vec4 kCoplanarBackColor{0.9f, 0.75f, 0.1f, 1.0f};   // yellow
 constexpr glm::vec4 kCoplanarFrontColor{0.55f, 0.2f, 0.8f, 1.0f};  // purple
 constexpr float kCoplanarZ = -1.0f;  // the plane both quads lie in, facing +z
 
@@ -62,8 +62,9 @@ Mesh make_floor() {
       const float x1 = x0 + kCheckSize;
       const glm::vec4& color = (row + column) % 2 == 0 ? kCheckLight : kCheckDark;
       // Seen from above (+y), x0z0 -> x0z1 -> x1z1 -> x1z0 is counter-clockwise.
-      add_quad(mesh, {glm::vec3(x0, 0.0f, z0), glm::vec3(x0, 0.0f, z1), glm::vec3(x1, 0.0f, z1),
-                      glm::vec3(x1, 0.0f, z0)},
+      add_quad(mesh,
+               {glm::vec3(x0, 0.0f, z0), glm::vec3(x0, 0.0f, z1), glm::vec3(x1, 0.0f, z1),
+                glm::vec3(x1, 0.0f, z0)},
                up, &color);
     }
   }
@@ -105,10 +106,10 @@ void add_box(Mesh& mesh, const glm::vec3& center, const glm::vec3& half, float y
 Mesh make_boxes() {
   Mesh mesh;
   mesh.name = "boxes";
-  // A 1.5-unit cube on the floor, and a taller box turned 45 degrees that
-  // cuts through its back-right corner.
-  add_box(mesh, glm::vec3(4.4f, 0.75f, 0.2f), glm::vec3(0.75f), 0.0f, kBoxAColor);
-  add_box(mesh, glm::vec3(5.0f, 1.0f, -0.4f), glm::vec3(0.6f, 1.0f, 0.6f),
+  // A 1.5-unit cube on the floor, and a taller box turned 45 degrees whose
+  // vertical edges poke out through the cube's front and right faces.
+  add_box(mesh, glm::vec3(4.4f, 0.75f, 0.0f), glm::vec3(0.75f), 0.0f, kBoxAColor);
+  add_box(mesh, glm::vec3(5.05f, 1.0f, 0.15f), glm::vec3(0.6f, 1.0f, 0.6f),
           std::numbers::pi_v<float> / 4.0f, kBoxBColor);
   return mesh;
 }
@@ -120,8 +121,8 @@ Mesh make_upright_quad(const char* name, float x0, float x1, float y0, float y1,
   mesh.name = name;
   mesh.material.base_color = color;
   const float z = kCoplanarZ;
-  add_quad(mesh, {glm::vec3(x0, y0, z), glm::vec3(x1, y0, z), glm::vec3(x1, y1, z),
-                  glm::vec3(x0, y1, z)},
+  add_quad(mesh,
+           {glm::vec3(x0, y0, z), glm::vec3(x1, y0, z), glm::vec3(x1, y1, z), glm::vec3(x0, y1, z)},
            glm::vec3(0.0f, 0.0f, 1.0f), nullptr);
   return mesh;
 }

@@ -25,11 +25,44 @@ glm::vec3 phong(const glm::vec3& base, const glm::vec3& n, const glm::vec3& l, c
   return c;
 }
 
-uint8_t encode_srgb8(float linear) {
-  float c = linear > 0.0f ? (linear < 1.0f ? linear : 1.0f) : 0.0f;  // NaN -> 0
-  c = c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-  return uint8_t(c * 255.0f + 0.5f);
-}
+namespace {
+
+// The 8-bit sRGB encoding as exact rounding of the sRGB curve: code k + 1
+// starts at the linear value whose encoding is exactly k + 1/2, computed
+// once in double. A 4096-bucket index gives the first candidate code, and at
+// most a few comparisons finish it. Every path encodes through this table.
+struct SrgbEncoder {
+  float threshold[256];  // threshold[k]: smallest linear value encoding to k + 1
+  uint8_t bucket[4097];  // code of the bucket's lower end
+
+  SrgbEncoder() {
+    for (int k = 0; k < 255; ++k) {
+      const double e = (k + 0.5) / 255.0;
+      const double lin = e <= 0.04045 ? e / 12.92 : std::pow((e + 0.055) / 1.055, 2.4);
+      threshold[k] = float(lin);
+    }
+    threshold[255] = INFINITY;
+    int code = 0;
+    for (int b = 0; b <= 4096; ++b) {
+      const float lo = float(b) / 4096.0f;
+      while (lo >= threshold[code]) ++code;
+      bucket[b] = uint8_t(code);
+    }
+  }
+
+  uint8_t encode(float linear) const {
+    const float c = linear > 0.0f ? (linear < 1.0f ? linear : 1.0f) : 0.0f;  // NaN -> 0
+    int code = bucket[int(c * 4096.0f)];
+    while (c >= threshold[code]) ++code;
+    return uint8_t(code);
+  }
+};
+
+const SrgbEncoder kSrgbEncoder;
+
+}  // namespace
+
+uint8_t encode_srgb8(float linear) { return kSrgbEncoder.encode(linear); }
 
 float decode_srgb8(uint8_t encoded) {
   const float c = float(encoded) / 255.0f;

@@ -6,6 +6,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
@@ -15,8 +16,6 @@
 #include <random>
 #include <string>
 #include <vector>
-
-#include <unistd.h>
 
 namespace catmull::io {
 namespace {
@@ -69,9 +68,8 @@ class PlyTest : public ::testing::Test {
   void SetUp() override {
     const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
     static int counter = 0;
-    dir_ = fs::temp_directory_path() /
-           ("catmull_ply_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) +
-            "_" + info->name());
+    dir_ = fs::temp_directory_path() / ("catmull_ply_test_" + std::to_string(::getpid()) + "_" +
+                                        std::to_string(counter++) + "_" + info->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -130,9 +128,10 @@ const std::string kAsciiTriangle =
     "3 0 1 2\n";
 
 std::string binary_header(const std::string& format, int vertices, int faces,
-                          const std::string& vertex_properties = "property float x\n"
-                                                                 "property float y\n"
-                                                                 "property float z\n") {
+                          const std::string& vertex_properties =
+                              "property float x\n"
+                              "property float y\n"
+                              "property float z\n") {
   return "ply\nformat " + format + " 1.0\nelement vertex " + std::to_string(vertices) + "\n" +
          vertex_properties + "element face " + std::to_string(faces) +
          "\nproperty list uchar int vertex_indices\nend_header\n";
@@ -192,7 +191,7 @@ TEST_F(PlyTest, QuadAndPentagonAreFannedFromFirstVertex) {
                      "4 0 1 2 3\n"
                      "5 5 4 3 2 1\n";
   Mesh mesh = read_ok("polys.ply", text);
-  EXPECT_THAT(mesh.indices, ElementsAre(0u, 1u, 2u, 0u, 2u, 3u,         // quad
+  EXPECT_THAT(mesh.indices, ElementsAre(0u, 1u, 2u, 0u, 2u, 3u,                // quad
                                         5u, 4u, 3u, 5u, 3u, 2u, 5u, 2u, 1u));  // pentagon
 }
 
@@ -272,7 +271,7 @@ TEST_F(PlyTest, UcharColoursAreSrgbDecodedToLinear) {
   EXPECT_FLOAT_EQ(mesh.colors[0].r, 1.0f);
   EXPECT_FLOAT_EQ(mesh.colors[0].g, 0.0f);
   EXPECT_NEAR(mesh.colors[0].b, 0.2158f, 1e-4f);
-  EXPECT_NEAR(mesh.colors[0].a, 128.0f / 255.0f, 1e-6f);  // alpha stays linear
+  EXPECT_NEAR(mesh.colors[0].a, 128.0f / 255.0f, 1e-6f);          // alpha stays linear
   EXPECT_NEAR(mesh.colors[1].b, 10.0f / 255.0f / 12.92f, 1e-6f);  // linear segment
   EXPECT_FLOAT_EQ(mesh.colors[1].a, 1.0f);
   EXPECT_FLOAT_EQ(mesh.colors[2].a, 0.0f);
@@ -319,7 +318,9 @@ TEST_F(PlyTest, UvsFromEveryNamingScheme) {
     SCOPED_TRACE(u + "/" + v);
     std::string text =
         "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-        "property float z\nproperty float " + u + "\nproperty float " + v + "\n"
+        "property float z\nproperty float " +
+        u + "\nproperty float " + v +
+        "\n"
         "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
         "0 0 0 0 0\n1 0 0 1 0\n0 1 0 0.25 0.75\n3 0 1 2\n";
     Mesh mesh = read_ok("uv.ply", text);
@@ -345,7 +346,7 @@ TEST_F(PlyTest, AsciiExtraPropertiesAndElementsAreSkipped) {
       "element range_grid 2\nproperty list uchar int vertex_indices\n"
       "end_header\n"
       "1 3 0.1 0.2 0.3\n2 0\n"
-      "9 0 0 9 9 9 0 7\n9 1 1 5 0 7\n9 0 2 1 2 1 0.5 7\n"
+      "9 0 0 0 0 7\n9 1 1 5 0 0 7\n9 0 2 1 2 1 0.5 7\n"
       "4 3 0 1 2 6 0 0 1 0 0 1 1\n"
       "0 1\n1 2\n"
       "1 0\n0\n";
@@ -366,7 +367,7 @@ TEST_F(PlyTest, BinaryExtraPropertiesAndElementsAreSkipped) {
       "end_header\n";
   Bytes body;
   body.put<uint8_t>(1).put<uint8_t>(3).put(0.1f).put(0.2f).put(0.3f);  // material 0
-  body.put<uint8_t>(2).put<uint8_t>(0);                                 // material 1
+  body.put<uint8_t>(2).put<uint8_t>(0);                                // material 1
   const float positions[3][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0.5f}};
   for (int i = 0; i < 3; ++i) {
     body.put(9.0).put(positions[i][0]).put<uint16_t>(static_cast<uint16_t>(i));
@@ -408,13 +409,13 @@ TEST_F(PlyTest, EveryScalarTypeName) {
 
 TEST_F(PlyTest, ListTypesOfFaces) {
   // Signed and unsigned count and index types.
-  for (const char* types : {"uchar int", "char uint", "ushort short", "uint ushort",
-                                   "int uchar", "uint8 int32", "int16 uint16", "uint32 int8"}) {
+  for (const char* types : {"uchar int", "char uint", "ushort short", "uint ushort", "int uchar",
+                            "uint8 int32", "int16 uint16", "uint32 int8"}) {
     SCOPED_TRACE(types);
     std::string text =
         "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-        "property float z\nelement face 1\nproperty list " + std::string(types) +
-        " vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0.5\n3 0 1 2\n";
+        "property float z\nelement face 1\nproperty list " +
+        std::string(types) + " vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0.5\n3 0 1 2\n";
     expect_triangle(read_ok("lt.ply", text));
   }
 }
@@ -482,12 +483,9 @@ TEST_F(PlyTest, NotAPlyFile) {
 }
 
 TEST_F(PlyTest, UnknownFormat) {
-  std::string text = kAsciiTriangle;
-  text.replace(text.find("ascii"), 5, "binary_middle_endian");
-  expect_error("fmt.ply", text, "unknown format");
-  std::string version = kAsciiTriangle;
-  version.replace(version.find("1.0"), 3, "2.0");
-  expect_error("ver.ply", version, "version");
+  expect_error("fmt.ply", replaced(kAsciiTriangle, "ascii", "binary_middle_endian"),
+               "unknown format");
+  expect_error("ver.ply", replaced(kAsciiTriangle, "1.0", "2.0"), "version");
   expect_error("nofmt.ply", "ply\nelement vertex 0\nproperty float x\nend_header\n", "format");
 }
 
@@ -567,24 +565,18 @@ TEST_F(PlyTest, TruncatedBinaryFaceData) {
 }
 
 TEST_F(PlyTest, AsciiGarbage) {
-  std::string text = kAsciiTriangle;
-  text.replace(text.find("1 0 0"), 1, "abc");
-  expect_error("garbage.ply", text, "bad number 'abc' in vertex data (vertex 1)");
-  std::string face = kAsciiTriangle;
-  face.replace(face.rfind('2'), 1, "2x");
-  expect_error("garbage2.ply", face, "bad number '2x' in face data (face 0)");
-  std::string binary_junk = kAsciiTriangle;
-  binary_junk.replace(binary_junk.find("0 1 0.5"), 1, std::string("\x01\xff", 2));
-  expect_error("garbage3.ply", binary_junk, "bad number");
-  std::string count = kAsciiTriangle;
-  count.replace(count.rfind("3 0 1 2"), 1, "2.5");
-  expect_error("garbage4.ply", count, "bad list count");
+  expect_error("garbage.ply", replaced(kAsciiTriangle, "1 0 0", "abc 0 0"),
+               "bad number 'abc' in vertex data (vertex 1)");
+  expect_error("garbage2.ply", replaced(kAsciiTriangle, "3 0 1 2", "3 0 1 2x", true),
+               "bad number '2x' in face data (face 0)");
+  expect_error("garbage3.ply", replaced(kAsciiTriangle, "0 1 0.5", "\x01\xff 1 0.5"), "bad number");
+  expect_error("garbage4.ply", replaced(kAsciiTriangle, "3 0 1 2", "2.5 0 1 2", true),
+               "bad list count");
 }
 
 TEST_F(PlyTest, IndexOutOfRange) {
-  std::string text = kAsciiTriangle;
-  text.replace(text.rfind('2'), 1, "3");
-  expect_error("range.ply", text, "face 0 has vertex index 3 out of range (3 vertices)");
+  expect_error("range.ply", replaced(kAsciiTriangle, "3 0 1 2", "3 0 1 3", true),
+               "face 0 has vertex index 3 out of range (3 vertices)");
 
   Bytes body;
   body.xyz(0, 0, 0).xyz(1, 0, 0).xyz(0, 1, 0).face({0, 1, 2}).face({0, 1, 1000000});
@@ -593,9 +585,8 @@ TEST_F(PlyTest, IndexOutOfRange) {
 }
 
 TEST_F(PlyTest, NegativeIndex) {
-  std::string text = kAsciiTriangle;
-  text.replace(text.rfind("3 0 1 2"), 7, "3 0 -1 2");
-  expect_error("neg.ply", text, "face 0 has a negative vertex index (-1)");
+  expect_error("neg.ply", replaced(kAsciiTriangle, "3 0 1 2", "3 0 -1 2", true),
+               "face 0 has a negative vertex index (-1)");
 
   Bytes body;
   body.xyz(0, 0, 0).xyz(1, 0, 0).xyz(0, 1, 0).face({0, 1, 2}).face({2, -5, 0});
@@ -617,17 +608,18 @@ TEST_F(PlyTest, AbsurdCountsAreRefusedBeforeAllocating) {
   // Binary: 4e9 vertices of 12 bytes in a 40-byte body.
   Bytes body;
   body.xyz(0, 0, 0).xyz(1, 0, 0).xyz(0, 1, 0).face({0, 1, 2});
-  std::string header = binary_header("binary_little_endian", 0, 1);
-  header.replace(header.find("vertex 0"), 8, "vertex 4000000000");
+  std::string header =
+      replaced(binary_header("binary_little_endian", 0, 1), "vertex 0", "vertex 4000000000");
   expect_error("hugev.ply", header + body.str(), "vertex count 4000000000");
   // Binary: more faces than bytes.
-  expect_error("hugef.ply",
-               binary_header("binary_little_endian", 3, 2000000000) + body.str(), "face count");
+  expect_error("hugef.ply", binary_header("binary_little_endian", 3, 2000000000) + body.str(),
+               "face count");
   // Binary: a skipped element with an absurd count.
   expect_error("hugee.ply",
                "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
                "property float y\nproperty float z\nelement edge 18446744073709551615\n"
-               "property int a\nend_header\n" + std::string(16, '\0'),
+               "property int a\nend_header\n" +
+                   std::string(16, '\0'),
                "edge count");
   // Binary: a list count past the end of the file.
   Bytes list;
@@ -640,15 +632,12 @@ TEST_F(PlyTest, AbsurdCountsAreRefusedBeforeAllocating) {
                "property float x\nproperty float y\nproperty float z\nend_header\n",
                "32-bit");
   // ASCII: reservations are capped; the data runs out.
-  std::string text = kAsciiTriangle;
-  text.replace(text.find("vertex 3"), 8, "vertex 4000000000");
-  expect_error("hugea.ply", text, "truncated vertex data");
-  std::string faces = kAsciiTriangle;
-  faces.replace(faces.find("face 1"), 6, "face 3000000000");
-  expect_error("hugeaf.ply", faces, "truncated face data (read 1 of 3000000000 faces)");
-  std::string list_count = kAsciiTriangle;
-  list_count.replace(list_count.rfind("3 0 1 2"), 1, "4000000000");
-  expect_error("hugeal.ply", list_count, "truncated face data");
+  expect_error("hugea.ply", replaced(kAsciiTriangle, "vertex 3", "vertex 4000000000"),
+               "truncated vertex data");
+  expect_error("hugeaf.ply", replaced(kAsciiTriangle, "face 1", "face 3000000000"),
+               "truncated face data (read 1 of 3000000000 faces)");
+  expect_error("hugeal.ply", replaced(kAsciiTriangle, "3 0 1 2", "4000000000 0 1 2", true),
+               "truncated face data");
 }
 
 // ---- robustness ------------------------------------------------------------------

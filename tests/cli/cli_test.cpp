@@ -1,0 +1,227 @@
+// End-to-end tests of the `catmull` command: exit codes, error messages, no
+// output file left behind on error, the --frames timing line, AOV files.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+
+#include "support/npy_read.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;  // stdout and stderr together
+};
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("catmull_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  RunResult run(const std::string& args) {
+    const std::string cmd = std::string(CATMULL_CLI_PATH) + " " + args + " 2>&1";
+    RunResult r;
+    std::FILE* p = ::popen(cmd.c_str(), "r");
+    if (!p) return r;
+    std::array<char, 4096> buf;
+    size_t n;
+    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+    const int status = ::pclose(p);
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+  }
+
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  void write(const std::string& name, const std::string& bytes) {
+    std::ofstream(path(name), std::ios::binary) << bytes;
+  }
+
+  // Nothing but the inputs the test wrote is left in the directory.
+  void expect_no_outputs(const std::vector<std::string>& inputs = {}) {
+    for (const auto& e : fs::directory_iterator(dir_)) {
+      const std::string name = e.path().filename().string();
+      EXPECT_NE(std::find(inputs.begin(), inputs.end(), name), inputs.end())
+          << "left behind: " << name;
+    }
+  }
+
+  fs::path dir_;
+};
+
+const char* kTrianglePly =
+    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+    "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+    "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+
+TEST_F(CliTest, RendersBuiltInSceneToPng) {
+  const RunResult r = run("render --resolution 64,36 --output " + path("out.png"));
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  ASSERT_TRUE(fs::exists(path("out.png")));
+  std::ifstream f(path("out.png"), std::ios::binary);
+  char magic[8] = {};
+  f.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+}
+
+TEST_F(CliTest, UnknownFlagIsUsageError) {
+  const RunResult r = run("render --no-such-flag --output " + path("out.png"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("catmull: error:"), std::string::npos) << r.out;
+  expect_no_outputs();
+}
+
+TEST_F(CliTest, MissingSubcommandIsUsageError) {
+  EXPECT_EQ(run("").exit_code, 2);
+}
+
+TEST_F(CliTest, BadResolutionsAreRefused) {
+  for (const char* res : {"0,10", "10,0", "-5,10", "10", "a,b", "1.5,3"}) {
+    const RunResult r = run(std::string("render --resolution ") + res + " --output " + path("out.png"));
+    EXPECT_EQ(r.exit_code, 2) << res << ": " << r.out;
+    EXPECT_NE(r.out.find("catmull: error:"), std::string::npos) << r.out;
+  }
+  expect_no_outputs();
+}
+
+TEST_F(CliTest, AbsurdResolutionIsRefusedBeforeAllocating) {
+  // 10^10 pixels would need hundreds of GiB: the refusal must come first
+  // (a ctest timeout or an OOM kill would show it did not).
+  const RunResult r = run("render --resolution 100000,100000 --output " + path("out.png"));
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("too large"), std::string::npos) << r.out;
+  expect_no_outputs();
+}
+
+TEST_F(CliTest, ZeroFieldOfViewAndNearAreRefused) {
+  EXPECT_EQ(run("render --camera-view-angle 0 --output " + path("a.png")).exit_code, 2);
+  EXPECT_EQ(run("render --near 0 --output " + path("b.png")).exit_code, 2);
+  EXPECT_EQ(run("render --near -1 --output " + path("c.png")).exit_code, 2);
+  EXPECT_EQ(run("render --near 10 --far 5 --output " + path("d.png")).exit_code, 2);
+  expect_no_outputs();
+}
+
+TEST_F(CliTest, MissingModelIsInputError) {
+  const RunResult r = run("render " + path("nope.ply") + " --output " + path("out.png"));
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("nope.ply"), std::string::npos) << r.out;
+  expect_no_outputs();
+}
+
+TEST_F(CliTest, BrokenPlyFilesAreInputErrors) {
+  const std::string good = kTrianglePly;
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"empty.ply", ""},
+      {"garbage.ply", "\x7f\x45\x4c\x46 this is not a ply file at all"},
+      {"truncated.ply", good.substr(0, good.size() - 12)},
+      {"header_only.ply", good.substr(0, good.find("end_header"))},
+      {"out_of_range.ply", std::regex_replace(good, std::regex("3 0 1 2"), "3 0 1 7")},
+      {"negative.ply", std::regex_replace(good, std::regex("3 0 1 2"), "3 0 -1 2")},
+  };
+  std::vector<std::string> inputs;
+  for (const auto& [name, bytes] : cases) {
+    write(name, bytes);
+    inputs.push_back(name);
+  }
+  for (const auto& [name, bytes] : cases) {
+    const RunResult r = run("render " + path(name) + " --output " + path("out.png"));
+    EXPECT_EQ(r.exit_code, 1) << name << ": " << r.out;
+    EXPECT_NE(r.out.find("catmull: error:"), std::string::npos) << name << ": " << r.out;
+    EXPECT_NE(r.out.find(name), std::string::npos) << "message should name the file: " << r.out;
+  }
+  expect_no_outputs(inputs);
+}
+
+TEST_F(CliTest, NonFinitePositionsAreDroppedWithOneWarning) {
+  write("nan.ply",
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n"
+        "0 0 0\n1 0 0\n0 1 0\nnan 1 0\n3 0 1 2\n3 1 3 2\n");
+  const RunResult r = run("render " + path("nan.ply") + " --resolution 32,32 --output " + path("out.png"));
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("catmull: warning: dropped 1 triangles with NaN"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(path("out.png")));
+}
+
+TEST_F(CliTest, UnwritableOutputIsInputErrorAndLeavesNoFile) {
+  const RunResult r = run("render --resolution 16,16 --output " + path("no/such/dir/out.png"));
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("out.png"), std::string::npos) << r.out;
+  expect_no_outputs();
+}
+
+TEST_F(CliTest, BadAovSpecsAreUsageErrors) {
+  EXPECT_EQ(run("render --aov color=" + path("a.npy") + " --output " + path("o.png")).exit_code, 2);
+  EXPECT_EQ(run("render --aov depth --output " + path("o.png")).exit_code, 2);
+  EXPECT_EQ(run("render --aov depth=" + path("a.txt") + " --output " + path("o.png")).exit_code, 2);
+  expect_no_outputs();
+}
+
+TEST_F(CliTest, FramesPrintsExactlyOneTimingLine) {
+  const RunResult r = run("render --resolution 64,36 --frames 3 --output " + path("out.png"));
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  const std::regex line("^catmull: tris=[0-9]+ frames=3 median_ms=[0-9.]+ min_ms=[0-9.]+\n$");
+  EXPECT_TRUE(std::regex_match(r.out, line)) << r.out;
+}
+
+TEST_F(CliTest, WritesEveryAovAsNpy) {
+  const RunResult r = run("render --resolution 40,30 --output " + path("out.png") +
+                          " --aov depth=" + path("d.npy") + " --aov id=" + path("i.npy") +
+                          " --aov bary=" + path("b.npy") + " --aov normal=" + path("n.npy") +
+                          " --aov overdraw=" + path("o.npy"));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  struct Expect {
+    const char* file;
+    const char* dtype;
+    std::vector<size_t> shape;
+  };
+  for (const Expect& e : {Expect{"d.npy", "<f4", {30, 40}}, Expect{"i.npy", "<u4", {30, 40}},
+                          Expect{"b.npy", "<f4", {30, 40, 2}}, Expect{"n.npy", "<f4", {30, 40, 3}},
+                          Expect{"o.npy", "<u4", {30, 40}}}) {
+    catmull::test::NpyArray a;
+    ASSERT_TRUE(catmull::test::read_npy(path(e.file), a)) << e.file;
+    EXPECT_EQ(a.dtype, e.dtype) << e.file;
+    EXPECT_EQ(a.shape, e.shape) << e.file;
+  }
+  // The built-in scene's floor reaches the bottom row: ids there are valid,
+  // and the top-left corner is sky.
+  catmull::test::NpyArray ids, depth;
+  ASSERT_TRUE(catmull::test::read_npy(path("i.npy"), ids));
+  ASSERT_TRUE(catmull::test::read_npy(path("d.npy"), depth));
+  EXPECT_EQ(ids.u32()[0], 0xFFFFFFFFu);
+  EXPECT_EQ(depth.f32()[0], 0.0f);
+  EXPECT_NE(ids.u32()[29 * 40 + 20], 0xFFFFFFFFu);
+  EXPECT_GT(depth.f32()[29 * 40 + 20], 0.0f);
+}
+
+TEST_F(CliTest, RendersAPlyModel) {
+  write("tri.ply", kTrianglePly);
+  const RunResult r = run("render " + path("tri.ply") + " --resolution 32,32 --shading unlit --output " +
+                          path("out.png") + " --aov id=" + path("id.npy"));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  catmull::test::NpyArray ids;
+  ASSERT_TRUE(catmull::test::read_npy(path("id.npy"), ids));
+  size_t covered = 0;
+  for (size_t i = 0; i < 32 * 32; ++i) covered += ids.u32()[i] == 0;
+  EXPECT_GT(covered, 100u);  // framed to fill much of the image
+}
+
+}  // namespace
