@@ -10,3 +10,4 @@
 #include "catmull/renderer.h"
 #include "catmull/result.h"
 #include "catmull/scene.h"
+#include "catmull/texture.h"

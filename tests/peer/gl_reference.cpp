@@ -1,1 +1,354 @@
-// placeholder: being written
+#include "peer/gl_reference.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/glcorearb.h>
+
+namespace catmull::peer {
+
+namespace {
+
+// Clip y is negated here (and the front face set to GL_CW to match) so that
+// framebuffer row 0 is image row 0: llvmpipe's top-left rule then is
+// conventions.md's (llvmpipe-notes.md, "Making llvmpipe follow ...").
+// Negation is exact, so the vertex llvmpipe snaps is the one catmull snaps.
+constexpr const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec4 a_clip;
+void main() { gl_Position = vec4(a_clip.x, -a_clip.y, a_clip.z, a_clip.w); }
+)";
+
+// gl_FragCoord.w is the interpolated 1 / w_clip, so its reciprocal is the
+// eye depth along the view axis (w_clip = -z_eye), in scene units.
+constexpr const char* kFragmentShader = R"(#version 330 core
+uniform uint u_first_id;
+uniform vec4 u_color;
+layout(location = 0) out uint o_id;
+layout(location = 1) out float o_eye_depth;
+layout(location = 2) out vec4 o_color;
+void main() {
+  o_id = u_first_id + uint(gl_PrimitiveID);
+  o_eye_depth = 1.0 / gl_FragCoord.w;
+  o_color = u_color;
+}
+)";
+
+constexpr uint32_t kClearId = 0xFFFFFFFFu;
+
+std::string egl_error_text(const char* what) {
+  char code[32];
+  std::snprintf(code, sizeof code, "0x%04x", unsigned(eglGetError()));
+  return std::string(what) + " failed (EGL error " + code + ")";
+}
+
+// Drains glGetError; an Error names the step and the first code seen.
+Result<void> gl_check(const char* what) {
+  const GLenum first = glGetError();
+  if (first == GL_NO_ERROR) return {};
+  while (glGetError() != GL_NO_ERROR) {
+  }
+  char code[32];
+  std::snprintf(code, sizeof code, "0x%04x", unsigned(first));
+  return make_error(std::string("GL reference: ") + what + ": GL error " + code);
+}
+
+bool has_extension(const char* list, std::string_view name) {
+  if (list == nullptr) return false;
+  std::string_view rest(list);
+  while (!rest.empty()) {
+    const size_t end = rest.find(' ');
+    if (rest.substr(0, end) == name) return true;
+    if (end == std::string_view::npos) break;
+    rest.remove_prefix(end + 1);
+  }
+  return false;
+}
+
+Result<GLuint> compile_shader(GLenum type, const char* source) {
+  const GLuint shader = glCreateShader(type);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = GL_FALSE;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (ok != GL_TRUE) {
+    GLint length = 0;
+    glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
+    std::string log(size_t(std::max(length, 1)), '\0');
+    glGetShaderInfoLog(shader, GLsizei(log.size()), nullptr, log.data());
+    glDeleteShader(shader);
+    return make_error(std::string("GL reference: ") +
+                      (type == GL_VERTEX_SHADER ? "vertex" : "fragment") +
+                      " shader does not compile: " + log.c_str());
+  }
+  return shader;
+}
+
+}  // namespace
+
+// The EGL display and context; released in reverse order of creation.
+struct GlReference::Egl {
+  EGLDisplay display = EGL_NO_DISPLAY;
+  EGLContext context = EGL_NO_CONTEXT;
+
+  Egl() = default;
+  Egl(const Egl&) = delete;
+  Egl& operator=(const Egl&) = delete;
+  ~Egl() {
+    if (display == EGL_NO_DISPLAY) return;
+    eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    if (context != EGL_NO_CONTEXT) eglDestroyContext(display, context);
+    eglTerminate(display);
+  }
+
+  Result<void> create() {
+    const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
+    if (!has_extension(client, "EGL_MESA_platform_surfaceless"))
+      return make_error("GL reference: EGL has no EGL_MESA_platform_surfaceless (is Mesa's libEGL installed?)");
+    display = eglGetPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    if (display == EGL_NO_DISPLAY)
+      return make_error("GL reference: " + egl_error_text("eglGetPlatformDisplay(SURFACELESS_MESA)"));
+    EGLint major = 0, minor = 0;
+    if (eglInitialize(display, &major, &minor) != EGL_TRUE) {
+      std::string text = egl_error_text("eglInitialize");
+      display = EGL_NO_DISPLAY;
+      return make_error("GL reference: " + text);
+    }
+    const char* extensions = eglQueryString(display, EGL_EXTENSIONS);
+    if (!has_extension(extensions, "EGL_KHR_surfaceless_context"))
+      return make_error("GL reference: EGL display has no EGL_KHR_surfaceless_context");
+    if (eglBindAPI(EGL_OPENGL_API) != EGL_TRUE)
+      return make_error("GL reference: " + egl_error_text("eglBindAPI(EGL_OPENGL_API)"));
+
+    // No surface is ever made, so any config with desktop GL will do; with
+    // EGL_KHR_no_config_context none is needed.
+    EGLConfig config = EGL_NO_CONFIG_KHR;
+    if (!has_extension(extensions, "EGL_KHR_no_config_context")) {
+      const EGLint wanted[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+      EGLint count = 0;
+      if (eglChooseConfig(display, wanted, &config, 1, &count) != EGL_TRUE || count < 1)
+        return make_error("GL reference: no EGL config with EGL_OPENGL_BIT");
+    }
+    const EGLint attributes[] = {EGL_CONTEXT_MAJOR_VERSION, 3,
+                                 EGL_CONTEXT_MINOR_VERSION, 3,
+                                 EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                                 EGL_NONE};
+    context = eglCreateContext(display, config, EGL_NO_CONTEXT, attributes);
+    if (context == EGL_NO_CONTEXT)
+      return make_error("GL reference: " + egl_error_text("eglCreateContext(OpenGL 3.3 core)"));
+    return make_current();
+  }
+
+  Result<void> make_current() const {
+    if (eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context) != EGL_TRUE)
+      return make_error("GL reference: " + egl_error_text("eglMakeCurrent(surfaceless)"));
+    return {};
+  }
+};
+
+Result<GlReference*> GlReference::shared() {
+  // Created once; a failure is remembered so that every test skips with the
+  // same message instead of retrying.
+  static std::unique_ptr<GlReference> instance;
+  static std::optional<Error> failure;
+  if (instance) return instance.get();
+  if (failure) return *failure;
+  std::unique_ptr<GlReference> created(new GlReference());
+  if (Result<void> r = created->init(); !r) {
+    failure = r.error();
+    return *failure;
+  }
+  instance = std::move(created);
+  return instance.get();
+}
+
+GlReference::~GlReference() {
+  if (egl_ && egl_->context != EGL_NO_CONTEXT && egl_->make_current()) {
+    release_targets();
+    if (vbo_ != 0) glDeleteBuffers(1, &vbo_);
+    if (vao_ != 0) glDeleteVertexArrays(1, &vao_);
+    if (program_ != 0) glDeleteProgram(program_);
+  }
+}
+
+Result<void> GlReference::init() {
+  egl_ = std::make_unique<Egl>();
+  if (Result<void> r = egl_->create(); !r) return r;
+  if (const GLubyte* name = glGetString(GL_RENDERER)) renderer_ = reinterpret_cast<const char*>(name);
+
+  Result<GLuint> vs = compile_shader(GL_VERTEX_SHADER, kVertexShader);
+  if (!vs) return vs.error();
+  Result<GLuint> fs = compile_shader(GL_FRAGMENT_SHADER, kFragmentShader);
+  if (!fs) {
+    glDeleteShader(vs.value());
+    return fs.error();
+  }
+  program_ = glCreateProgram();
+  glAttachShader(program_, vs.value());
+  glAttachShader(program_, fs.value());
+  glLinkProgram(program_);
+  glDeleteShader(vs.value());
+  glDeleteShader(fs.value());
+  GLint linked = GL_FALSE;
+  glGetProgramiv(program_, GL_LINK_STATUS, &linked);
+  if (linked != GL_TRUE) {
+    GLint length = 0;
+    glGetProgramiv(program_, GL_INFO_LOG_LENGTH, &length);
+    std::string log(size_t(std::max(length, 1)), '\0');
+    glGetProgramInfoLog(program_, GLsizei(log.size()), nullptr, log.data());
+    return make_error(std::string("GL reference: program does not link: ") + log.c_str());
+  }
+  first_id_location_ = glGetUniformLocation(program_, "u_first_id");
+  color_location_ = glGetUniformLocation(program_, "u_color");
+
+  glGenVertexArrays(1, &vao_);
+  glGenBuffers(1, &vbo_);
+  glBindVertexArray(vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, sizeof(glm::vec4), nullptr);
+
+  // Fixed state: conventions.md's rules for the standard depth mode.
+  glFrontFace(GL_CW);  // y is negated in the vertex shader
+  glDisable(GL_CULL_FACE);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_BLEND);
+  glDisable(GL_DITHER);
+  glEnable(GL_FRAMEBUFFER_SRGB);  // linear u_color encoded to sRGB on write
+  return gl_check("initial state");
+}
+
+void GlReference::release_targets() {
+  if (fbo_ != 0) glDeleteFramebuffers(1, &fbo_);
+  const GLuint textures[] = {id_tex_, depth_tex_, color_tex_};
+  for (GLuint t : textures) {
+    if (t != 0) glDeleteTextures(1, &t);
+  }
+  if (zbuffer_rb_ != 0) glDeleteRenderbuffers(1, &zbuffer_rb_);
+  fbo_ = id_tex_ = depth_tex_ = color_tex_ = zbuffer_rb_ = 0;
+  width_ = height_ = 0;
+}
+
+Result<void> GlReference::resize_targets(int width, int height) {
+  if (fbo_ != 0 && width == width_ && height == height_) return {};
+  release_targets();
+  GLint max_size = 0;
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
+  if (width < 1 || height < 1 || width > max_size || height > max_size)
+    return make_error("GL reference: image size " + std::to_string(width) + "x" +
+                      std::to_string(height) + " outside 1.." + std::to_string(max_size));
+
+  auto make_texture = [&](GLenum internal_format, GLenum format, GLenum type) {
+    GLuint t = 0;
+    glGenTextures(1, &t);
+    glBindTexture(GL_TEXTURE_2D, t);
+    glTexImage2D(GL_TEXTURE_2D, 0, GLint(internal_format), width, height, 0, format, type, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    return t;
+  };
+  id_tex_ = make_texture(GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT);
+  depth_tex_ = make_texture(GL_R32F, GL_RED, GL_FLOAT);
+  color_tex_ = make_texture(GL_SRGB8_ALPHA8, GL_RGBA, GL_UNSIGNED_BYTE);
+  glBindTexture(GL_TEXTURE_2D, 0);
+  glGenRenderbuffers(1, &zbuffer_rb_);
+  glBindRenderbuffer(GL_RENDERBUFFER, zbuffer_rb_);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, width, height);
+  glBindRenderbuffer(GL_RENDERBUFFER, 0);
+
+  glGenFramebuffers(1, &fbo_);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, id_tex_, 0);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, depth_tex_, 0);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT2, GL_TEXTURE_2D, color_tex_, 0);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, zbuffer_rb_);
+  const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+  if (status != GL_FRAMEBUFFER_COMPLETE) {
+    char code[32];
+    std::snprintf(code, sizeof code, "0x%04x", unsigned(status));
+    release_targets();
+    return make_error(std::string("GL reference: framebuffer incomplete: status ") + code);
+  }
+  width_ = width;
+  height_ = height;
+  return gl_check("creating the framebuffer");
+}
+
+Result<GlImage> GlReference::render(int width, int height, const std::vector<GlBatch>& batches,
+                                    bool with_color, glm::vec4 background) {
+  if (Result<void> r = egl_->make_current(); !r) return r.error();
+  if (Result<void> r = resize_targets(width, height); !r) return r.error();
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+  const GLenum draw_buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1,
+                                 with_color ? GLenum(GL_COLOR_ATTACHMENT2) : GLenum(GL_NONE)};
+  glDrawBuffers(3, draw_buffers);
+  glViewport(0, 0, width, height);
+
+  const GLuint clear_id[4] = {kClearId, 0, 0, 0};
+  const GLfloat clear_eye_depth[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  const GLfloat clear_color[4] = {background.r, background.g, background.b, background.a};
+  const GLfloat clear_window_depth = 1.0f;  // standard depth: far
+  glClearBufferuiv(GL_COLOR, 0, clear_id);
+  glClearBufferfv(GL_COLOR, 1, clear_eye_depth);
+  if (with_color) glClearBufferfv(GL_COLOR, 2, clear_color);
+  glClearBufferfv(GL_DEPTH, 0, &clear_window_depth);
+  if (Result<void> r = gl_check("clearing"); !r) return r.error();
+
+  // Every batch in one buffer, one draw call per batch (gl_PrimitiveID
+  // restarts at 0 in each).
+  size_t total = 0;
+  for (const GlBatch& b : batches) total += b.clip.size() / 3 * 3;
+  glBindVertexArray(vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(total * sizeof(glm::vec4)), nullptr, GL_STREAM_DRAW);
+  size_t offset = 0;
+  for (const GlBatch& b : batches) {
+    const size_t n = b.clip.size() / 3 * 3;
+    if (n == 0) continue;
+    glBufferSubData(GL_ARRAY_BUFFER, GLintptr(offset * sizeof(glm::vec4)),
+                    GLsizeiptr(n * sizeof(glm::vec4)), b.clip.data());
+    offset += n;
+  }
+  glUseProgram(program_);
+  offset = 0;
+  for (const GlBatch& b : batches) {
+    const size_t n = b.clip.size() / 3 * 3;
+    if (n == 0) continue;
+    glUniform1ui(first_id_location_, b.first_id);
+    glUniform4f(color_location_, b.color.r, b.color.g, b.color.b, b.color.a);
+    glDrawArrays(GL_TRIANGLES, GLint(offset), GLsizei(n));
+    offset += n;
+  }
+  if (Result<void> r = gl_check("drawing"); !r) return r.error();
+
+  // Framebuffer row 0 is image row 0 (y negated in the vertex shader): read
+  // back as is, no flip.
+  GlImage image;
+  image.width = width;
+  image.height = height;
+  const size_t pixels = size_t(width) * size_t(height);
+  image.id.resize(pixels);
+  image.depth.resize(pixels);
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
+  glReadPixels(0, 0, width, height, GL_RED_INTEGER, GL_UNSIGNED_INT, image.id.data());
+  glReadBuffer(GL_COLOR_ATTACHMENT1);
+  glReadPixels(0, 0, width, height, GL_RED, GL_FLOAT, image.depth.data());
+  if (with_color) {
+    image.color.resize(pixels * 4);
+    glReadBuffer(GL_COLOR_ATTACHMENT2);
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, image.color.data());
+  }
+  if (Result<void> r = gl_check("reading back"); !r) return r.error();
+  return image;
+}
+
+}  // namespace catmull::peer

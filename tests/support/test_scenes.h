@@ -11,8 +11,9 @@ namespace catmull::test {
 // A mesh in clip coordinates with w = 1 (render with RenderOptions::ndc):
 // a (cells_x + 1) x (cells_y + 1) grid of vertices spanning [-1.2, 1.2]^2
 // (past every image edge) with interior vertices jittered by up to
-// `jitter` of a cell, each quad split along a random diagonal, each
-// triangle's winding random (so with culling off it covers every sample
+// `jitter` of a cell, each quad split along a random diagonal (the other
+// one where the random one would fold a triangle over its neighbour or make
+// a needle), each triangle's winding random (so with culling off it covers every sample
 // exactly once). z in (-1, 1) varies smoothly.
 Mesh make_jittered_grid(int cells_x, int cells_y, uint32_t seed, float jitter = 0.45f);
 
