@@ -27,7 +27,11 @@ if(CATMULL_WERROR)
   target_compile_options(catmull_flags INTERFACE -Werror)
 endif()
 if(CATMULL_SANITIZE)
-  target_compile_options(catmull_flags INTERFACE -fsanitize=${CATMULL_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # GCC 12 reports false -Wmaybe-uninitialized in libstdc++ (std::regex,
+  # std::function) once the sanitizers instrument it; the plain build keeps
+  # the warning.
+  target_compile_options(catmull_flags INTERFACE -fsanitize=${CATMULL_SANITIZE} -fno-omit-frame-pointer
+    -fno-sanitize-recover=all -Wno-maybe-uninitialized)
   target_link_options(catmull_flags INTERFACE -fsanitize=${CATMULL_SANITIZE})
 endif()
 
@@ -41,10 +45,13 @@ add_library(catmull
   src/geometry/clip.cpp
   src/setup/triangle_setup.cpp
   src/shading/shading.cpp
+  src/shading/pbr.cpp
+  src/shading/material.cpp
   src/frame/framebuffer.cpp
   src/frame/output.cpp
   src/pipeline/renderer.cpp
   src/threading/pool.cpp
+  src/texture/texture.cpp
 )
 add_library(catmull::catmull ALIAS catmull)
 target_include_directories(catmull

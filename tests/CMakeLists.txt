@@ -29,6 +29,7 @@ catmull_add_tests(shading)
 catmull_add_tests(equivalence)
 catmull_add_tests(io)
 catmull_add_tests(cli)
+catmull_add_tests(texture)
 add_dependencies(catmull_test_support catmull_cli)
 
 # The llvmpipe reference peer: OpenGL through EGL, surfaceless. Not under the

@@ -55,16 +55,46 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
   RenderOptions& o = out.options;
 
   std::string resolution, position, focal, up, background, near_text, far_text;
+  std::string intrinsics, extrinsics;
+  Projection projection = Projection::kPerspective;
   std::vector<std::string> aov_specs;
   std::optional<DepthFunc> depth_func;
   bool no_depth_write = false;
   render->add_option("model", out.model, "model file (.ply); none: the built-in scene");
   render->add_option("-o,--output", out.output, "output PNG (default render.png)");
   render->add_option("--resolution", resolution, "W,H in pixels (default 1280,720)");
-  render->add_option("--camera-position", position, "X,Y,Z");
-  render->add_option("--camera-focal-point", focal, "X,Y,Z");
-  render->add_option("--camera-view-up", up, "X,Y,Z");
-  render->add_option("--camera-view-angle", out.camera_view_angle, "vertical field of view, degrees");
+  CLI::Option* position_opt = render->add_option("--camera-position", position, "X,Y,Z");
+  CLI::Option* focal_opt = render->add_option("--camera-focal-point", focal, "X,Y,Z");
+  CLI::Option* up_opt = render->add_option("--camera-view-up", up, "X,Y,Z");
+  CLI::Option* angle_opt =
+      render->add_option("--camera-view-angle", out.camera_view_angle, "vertical field of view, degrees");
+  render->add_option("--camera-intrinsics", intrinsics,
+                     "fx,fy,cx,cy: OpenCV pinhole intrinsics in pixels (pixel centres at integers)")
+      ->excludes(angle_opt);
+  CLI::Option* extrinsics_opt =
+      render->add_option("--camera-extrinsics", extrinsics,
+                         "r00,r01,r02,t0,r10,r11,r12,t1,r20,r21,r22,t2: world-to-camera [R|t], "
+                         "row-major, OpenCV axes (x right, y down, z forward)")
+          ->excludes(position_opt)
+          ->excludes(focal_opt)
+          ->excludes(up_opt);
+  CLI::Option* projection_opt = add_enum(*render, "--projection", projection,
+           {{"perspective", Projection::kPerspective}, {"ortho", Projection::kOrthographic},
+            {"orthographic", Projection::kOrthographic}},
+           "perspective (default) or ortho");
+  render->add_option("--ortho-height", out.ortho_height,
+                     "orthographic view height in world units (default: fits the model)");
+  render->add_option("--camera-azimuth-angle", out.camera_azimuth,
+                     "degrees about the view up through the focal point, after framing (f3d)");
+  render->add_option("--camera-elevation-angle", out.camera_elevation,
+                     "degrees about the camera's right axis through the focal point, after the azimuth (f3d)");
+  render->add_option("--camera-index", out.camera_index, "use the model's N-th camera (glTF)")
+      ->check(CLI::NonNegativeNumber)
+      ->excludes(position_opt)
+      ->excludes(focal_opt)
+      ->excludes(up_opt)
+      ->excludes(extrinsics_opt);
+  render->add_option("--camera-out", out.camera_out, "write the camera used as JSON (docs/cameras.md)");
   render->add_option("--near", near_text, "near plane distance (> 0)");
   render->add_option("--far", far_text, "far plane distance, or inf");
   render->add_flag("--ndc", o.ndc, "positions are clip coordinates with w = 1 (no camera)");
@@ -88,8 +118,8 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
   add_enum(*render, "--shading", o.shading,
            {{"unlit", Shading::kUnlit}, {"flat", Shading::kFlat}, {"gouraud", Shading::kGouraud},
             {"phong", Shading::kPhong}, {"blinn", Shading::kBlinn}, {"normal", Shading::kNormal},
-            {"depth", Shading::kDepth}},
-           "unlit|flat|gouraud|phong|blinn (default)|normal|depth");
+            {"depth", Shading::kDepth}, {"pbr", Shading::kPbr}},
+           "unlit|flat|gouraud|phong|blinn (default)|normal|depth|pbr");
   add_enum(*render, "--cull", o.cull,
            {{"none", CullMode::kNone}, {"back", CullMode::kBack}, {"front", CullMode::kFront}},
            "none (default), back or front");
@@ -116,6 +146,32 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
     if (!position.empty()) out.camera_position = parse_vec3("--camera-position", position);
     if (!focal.empty()) out.camera_focal_point = parse_vec3("--camera-focal-point", focal);
     if (!up.empty()) out.camera_view_up = parse_vec3("--camera-view-up", up);
+    if (projection_opt->count() > 0) out.projection = projection;
+    if (!intrinsics.empty()) {
+      const auto v = parse_list("--camera-intrinsics", intrinsics, 4, 4);
+      if (!(v[0] > 0.0f) || !(v[1] > 0.0f))
+        throw CLI::ValidationError("--camera-intrinsics", "'" + intrinsics + "': fx and fy must be > 0");
+      out.camera_intrinsics = glm::vec4(v[0], v[1], v[2], v[3]);
+    }
+    if (!extrinsics.empty()) {
+      const auto v = parse_list("--camera-extrinsics", extrinsics, 12, 12);
+      OpencvPose pose;
+      for (int row = 0; row < 3; ++row) {
+        for (int col = 0; col < 3; ++col) pose.r[col][row] = v[size_t(4 * row + col)];
+        pose.t[row] = v[size_t(4 * row + 3)];
+      }
+      out.camera_extrinsics = pose;
+    }
+    if (out.projection == Projection::kOrthographic && out.camera_intrinsics)
+      throw CLI::ValidationError("--camera-intrinsics", "pinhole intrinsics need a perspective projection");
+    if (out.ortho_height && !(*out.ortho_height > 0.0f && std::isfinite(*out.ortho_height)))
+      throw CLI::ValidationError("--ortho-height", "must be > 0");
+    if (out.ortho_height && out.projection == Projection::kPerspective)
+      throw CLI::ValidationError("--ortho-height", "needs --projection ortho");
+    for (const auto& [flag, angle] : {std::pair{"--camera-azimuth-angle", out.camera_azimuth},
+                                      std::pair{"--camera-elevation-angle", out.camera_elevation}}) {
+      if (angle && !std::isfinite(*angle)) throw CLI::ValidationError(flag, "must be finite");
+    }
     if (!near_text.empty()) out.near = parse_list("--near", near_text, 1, 1)[0];
     if (!far_text.empty()) {
       if (far_text == "inf" || far_text == "infinity") {

@@ -7,6 +7,7 @@
 
 #include <glm/glm.hpp>
 
+#include "catmull/camera.h"
 #include "catmull/options.h"
 
 namespace catmull::cli {
@@ -22,6 +23,13 @@ struct RenderCommand {
   RenderOptions options;
   std::optional<glm::vec3> camera_position, camera_focal_point, camera_view_up;
   std::optional<float> camera_view_angle, near, far;
+  std::optional<glm::vec4> camera_intrinsics;     // fx, fy, cx, cy: pixels, OpenCV (fx, fy > 0)
+  std::optional<OpencvPose> camera_extrinsics;    // world-to-camera R, t in OpenCV axes
+  std::optional<Projection> projection;
+  std::optional<float> ortho_height;              // world units, full height (> 0)
+  std::optional<float> camera_azimuth, camera_elevation;  // degrees, f3d's (VTK's) sense
+  std::optional<int> camera_index;                // into Scene::cameras (>= 0)
+  std::string camera_out;                         // camera sidecar JSON, empty: none
   std::vector<AovRequest> aovs;
   int frames = 0;                         // > 0: time this many frames
 };

@@ -39,26 +39,76 @@ catmull::Result<catmull::Scene> load_scene(const std::string& model) {
   return catmull::make_error(model + ": unsupported model format (supported: .ply)");
 }
 
-catmull::Camera choose_camera(const catmull::cli::RenderCommand& cmd, const catmull::Scene& scene) {
-  const float aspect = float(cmd.options.width) / float(cmd.options.height);
-  const bool any_pose = cmd.camera_position || cmd.camera_focal_point || cmd.camera_view_up;
+// Any flag that shapes the camera (a camera the user got wrong is a usage
+// error; one that came with the model is bad input).
+bool user_camera(const catmull::cli::RenderCommand& cmd) {
+  return cmd.camera_position || cmd.camera_focal_point || cmd.camera_view_up || cmd.camera_view_angle ||
+         cmd.near || cmd.far || cmd.camera_intrinsics || cmd.camera_extrinsics || cmd.projection ||
+         cmd.ortho_height || cmd.camera_azimuth || cmd.camera_elevation;
+}
+
+// The camera of the command: a model's camera (--camera-index), else the
+// scene's own camera when no pose is given, else auto-framing; then the
+// pose, lens and projection flags; then azimuth and elevation (f3d's order);
+// then near and far.
+catmull::Result<catmull::Camera> choose_camera(const catmull::cli::RenderCommand& cmd,
+                                               const catmull::Scene& scene) {
+  const int width = cmd.options.width, height = cmd.options.height;
+  const float aspect = float(width) / float(height);
+  const bool any_pose =
+      cmd.camera_position || cmd.camera_focal_point || cmd.camera_view_up || cmd.camera_extrinsics;
+  const catmull::Bounds bounds = scene.bounds();
   catmull::Camera camera;
-  if (scene.camera && !any_pose) {
+  if (cmd.camera_index) {
+    const size_t n = scene.cameras.size();
+    if (size_t(*cmd.camera_index) >= n)
+      return catmull::make_error("--camera-index " + std::to_string(*cmd.camera_index) +
+                                 " is out of range: the scene has " + std::to_string(n) +
+                                 (n == 1 ? " camera" : " cameras"));
+    camera = scene.cameras[size_t(*cmd.camera_index)];
+  } else if (scene.camera && !any_pose) {
     camera = *scene.camera;
+  } else if (cmd.camera_intrinsics) {
+    // Frame with the narrowest half-angle from the principal point to an
+    // image edge, so that the bounding sphere fits whatever the lens.
+    const glm::vec4 k = *cmd.camera_intrinsics;
+    const float half = std::min({std::atan((k.z + 0.5f) / k.x), std::atan((float(width) - k.z - 0.5f) / k.x),
+                                 std::atan((k.w + 0.5f) / k.y), std::atan((float(height) - k.w - 0.5f) / k.y)});
+    const float angle = half > 0.0f ? glm::degrees(2.0f * half) : 30.0f;
+    camera = catmull::frame_bounds(bounds, 1.0f, angle);
   } else {
-    camera = catmull::frame_bounds(scene.bounds(), aspect, cmd.camera_view_angle.value_or(30.0f));
+    camera = catmull::frame_bounds(bounds, aspect, cmd.camera_view_angle.value_or(30.0f));
   }
+  const bool was_ortho = camera.projection == catmull::Projection::kOrthographic;
+  if (cmd.camera_extrinsics) catmull::set_opencv_pose(camera, *cmd.camera_extrinsics);
   if (cmd.camera_position) camera.position = *cmd.camera_position;
   if (cmd.camera_focal_point) camera.focal_point = *cmd.camera_focal_point;
   if (cmd.camera_view_up) camera.view_up = *cmd.camera_view_up;
   if (cmd.camera_view_angle) camera.view_angle_deg = *cmd.camera_view_angle;
+  if (cmd.camera_intrinsics) camera.intrinsics = *cmd.camera_intrinsics;
+  if (cmd.projection) camera.projection = *cmd.projection;
+  if (camera.projection == catmull::Projection::kOrthographic) {
+    if (cmd.ortho_height) {
+      camera.ortho_height = *cmd.ortho_height;
+    } else if (!was_ortho) {
+      // The perspective view's height at the focal point (for OpenCV
+      // extrinsics, whose focal point is one unit ahead: at the bounds'
+      // centre), so that switching projection keeps the framing.
+      const glm::vec3 ahead = camera.focal_point - camera.position;
+      float d = glm::length(ahead);
+      if (cmd.camera_extrinsics && !bounds.empty)
+        d = std::max(glm::dot(bounds.center() - camera.position, ahead / d), 1e-6f);
+      camera.ortho_height = 2.0f * d * std::tan(glm::radians(camera.view_angle_deg) * 0.5f);
+    }
+  }
+  if (cmd.camera_azimuth) camera = catmull::camera_azimuth(camera, *cmd.camera_azimuth);
+  if (cmd.camera_elevation) camera = catmull::camera_elevation(camera, *cmd.camera_elevation);
   if (any_pose && !cmd.near && !cmd.far) {
     // Near and far enclosing the bounds as seen from the given position.
-    const catmull::Bounds b = scene.bounds();
-    if (!b.empty) {
+    if (!bounds.empty) {
       const glm::vec3 dir = glm::normalize(camera.focal_point - camera.position);
-      const float d = glm::dot(b.center() - camera.position, dir);
-      const float r = std::max(b.radius(), 1e-6f);
+      const float d = glm::dot(bounds.center() - camera.position, dir);
+      const float r = std::max(bounds.radius(), 1e-6f);
       camera.far = std::max(d + 2.0f * r, 1e-3f);
       camera.near = std::max(d - r, camera.far * 1e-5f);
     }
@@ -87,9 +137,13 @@ int main(int argc, char** argv) {
   const catmull::Scene& scene = loaded.value();
   if (auto v = catmull::validate(scene); !v) return fail(1, cmd.model + ": " + v.error().message);
 
-  const catmull::Camera camera = choose_camera(cmd, scene);
+  auto chosen = choose_camera(cmd, scene);
+  if (!chosen) return fail(1, chosen.error().message);
+  const catmull::Camera& camera = chosen.value();
+  if (cmd.ortho_height && camera.projection != catmull::Projection::kOrthographic)
+    return fail(2, "--ortho-height needs an orthographic camera (--projection ortho)");
   if (auto v = catmull::validate(cmd.options, camera); !v)
-    return fail(cmd.camera_position || cmd.near || cmd.far ? 2 : 1, "camera: " + v.error().message);
+    return fail(user_camera(cmd) ? 2 : 1, "camera: " + v.error().message);
 
   catmull::Renderer renderer;
   catmull::Framebuffer fb;
@@ -133,6 +187,11 @@ int main(int argc, char** argv) {
       default: break;
     }
     if (!w) return fail(1, w.error().message);
+  }
+  if (!cmd.camera_out.empty()) {
+    const std::string json = catmull::camera_json(camera, fb.width, fb.height, cmd.options.depth_mode);
+    const std::vector<uint8_t> bytes(json.begin(), json.end());
+    if (auto w = catmull::write_file_atomic(cmd.camera_out, bytes); !w) return fail(1, w.error().message);
   }
   return 0;
 }

@@ -4,8 +4,11 @@
 
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include <glm/glm.hpp>
+
+#include "catmull/texture.h"
 
 namespace catmull {
 
@@ -36,7 +39,23 @@ enum class Shading {
   kBlinn,    // conventions.md's headlight Blinn-Phong, per sample
   kNormal,   // world normal as colour, n * 0.5 + 0.5 (not sRGB-encoded)
   kDepth,    // inverse eye depth as grey over the covered range: near white, far black
+  kPbr,      // glTF metallic-roughness BRDF under RenderOptions::lights plus ambient
 };
+
+// A directional light for kPbr. Camera-relative, as a viewer's light kit:
+// `direction` points towards the light in camera space (x right, y up, z
+// towards the viewer), so (0, 0, 1) is a headlight.
+struct Light {
+  glm::vec3 direction{0.0f, 0.0f, 1.0f};
+  glm::vec3 color{1.0f};  // linear
+  float intensity = 1.0f;
+};
+
+// The default light set: a headlight and a key light from the upper left.
+inline std::vector<Light> default_lights() {
+  return {Light{{0.0f, 0.0f, 1.0f}, {1.0f, 1.0f, 1.0f}, 2.0f},
+          Light{{-0.5f, 0.7f, 0.5f}, {1.0f, 0.97f, 0.92f}, 1.5f}};
+}
 
 enum class CullMode { kNone, kBack, kFront };
 
@@ -69,6 +88,10 @@ struct RenderOptions {
   // z-buffer stores (1 - z_ndc) / 2 and tests GREATER).
   bool ndc = false;
   int threads = 0;  // 0: all cores. The image never depends on it.
+  std::vector<Light> lights = default_lights();  // kPbr only
+  // Overrides every material sampler's filter when set (--filter).
+  std::optional<TextureFilter> texture_filter;
+  int anisotropy = 1;  // > 1: anisotropic filtering up to this many probes (--aniso)
   uint32_t aovs = kAovNone;
 
   DepthFunc effective_depth_func() const {

@@ -20,7 +20,9 @@ enum VaryingSlot : int {
   kVarPosition = 5,  // world position, 3 floats
   kVarColor = 8,     // linear RGBA, 4 floats (Gouraud: the lit colour)
   kVarUv = 12,       // 2 floats
-  kNumVaryings = 14,
+  kVarEyeDepth = 14, // -z_eye: the depth AOV of orthographic cameras (w = 1 there)
+  kVarTangent = 15,  // world tangent xyz and bitangent sign w, 4 floats (normal maps)
+  kNumVaryings = 19,
 };
 
 struct ClipVertex {

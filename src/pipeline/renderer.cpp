@@ -15,6 +15,7 @@
 #include "raster/edge_raster.h"
 #include "raster/scanline_raster.h"
 #include "setup/triangle_setup.h"
+#include "shading/material.h"
 #include "shading/shading.h"
 #include "threading/pool.h"
 
@@ -55,6 +56,16 @@ Result<void> validate(const Scene& scene) {
     if (!mesh.uvs.empty() && mesh.uvs.size() != n)
       return make_error(name + ": " + std::to_string(mesh.uvs.size()) + " uvs for " +
                         std::to_string(n) + " positions");
+    if (!mesh.tangents.empty() && mesh.tangents.size() != n)
+      return make_error(name + ": " + std::to_string(mesh.tangents.size()) + " tangents for " +
+                        std::to_string(n) + " positions");
+    const Material& mat = mesh.material;
+    for (const TextureRef* ref : {&mat.base_color_texture, &mat.metallic_roughness_texture,
+                                  &mat.normal_texture, &mat.occlusion_texture, &mat.emissive_texture}) {
+      if (ref->valid() && (size_t(ref->texture) >= scene.textures.size() || !scene.textures[size_t(ref->texture)]))
+        return make_error(name + ": material texture " + std::to_string(ref->texture) +
+                          " does not exist (" + std::to_string(scene.textures.size()) + " textures)");
+    }
     for (size_t i = 0; i < mesh.indices.size(); ++i) {
       if (mesh.indices[i] >= n)
         return make_error(name + ": index " + std::to_string(mesh.indices[i]) + " of triangle " +
@@ -85,6 +96,7 @@ struct Renderer::Impl {
   std::vector<glm::vec4> clip_positions;    // one per mesh vertex, reused
   std::vector<SetupTriangle> triangles;     // the frame's set-up triangles, reused
   std::vector<ThreadCounters> counters;
+  std::vector<MaterialBinding> materials;  // one per mesh, reused
   ThreadPool pool;
 };
 
@@ -97,10 +109,44 @@ namespace {
 struct FrameContext {
   Framebuffer* fb;
   const RenderOptions* options;
+  const MaterialBinding* materials;  // one per mesh
   DepthFunc depth_func;
   Lighting lighting;
   bool ndc_reversed;
+  bool ortho;  // orthographic camera: w = 1, eye depth comes from kVarEyeDepth
+  bool perspective;        // perspective-correct interpolation
+  uint32_t varying_mask;   // bit k: varying k is needed this frame
 };
+
+// Sample offsets from snapped vertex 0, in pixels; exact (limits.h).
+inline float offset_x(const SetupTriangle& t, int x) {
+  return float(sample_fixed(x) - t.x[0]) * (1.0f / kSubpixelScale);
+}
+inline float offset_y(const SetupTriangle& t, int y) {
+  return float(sample_fixed(y) - t.y[0]) * (1.0f / kSubpixelScale);
+}
+
+// Texture coordinates at pixel (x, y)'s centre, covered or not (the helper
+// pixels of a 2x2 quad).
+inline glm::vec2 uv_at(const FrameContext& fc, const SetupTriangle& t, int x, int y) {
+  const float dx = offset_x(t, x), dy = offset_y(t, y);
+  glm::vec2 uv(t.var[kVarUv].at(dx, dy), t.var[kVarUv + 1].at(dx, dy));
+  if (fc.perspective) uv *= 1.0f / t.inv_w.at(dx, dy);
+  return uv;
+}
+
+// uv and its per-pixel change from the fragment's 2x2 quad: the differences
+// between the quad's top-left pixel and its right and lower neighbours, the
+// same for the four pixels of the quad, whichever of them are covered.
+inline UvFrame uv_frame(const FrameContext& fc, const SetupTriangle& t, int x, int y, glm::vec2 uv) {
+  const int qx = x & ~1, qy = y & ~1;
+  const glm::vec2 origin = uv_at(fc, t, qx, qy);
+  UvFrame f;
+  f.uv = uv;
+  f.dx = uv_at(fc, t, qx + 1, qy) - origin;
+  f.dy = uv_at(fc, t, qx, qy + 1) - origin;
+  return f;
+}
 
 // Depth test, then (early-Z) interpolation and shading of one covered
 // sample; writes the targets. Called on the thread that owns row y.
@@ -111,29 +157,47 @@ inline void process_fragment(const FrameContext& fc, const SetupTriangle& t, int
   ++counters.fragments;
   if (!fb.overdraw.empty()) ++fb.overdraw[p];
 
-  // Sample offsets from snapped vertex 0, in pixels; exact (limits.h).
-  const float dx = float(sample_fixed(x) - t.x[0]) * (1.0f / kSubpixelScale);
-  const float dy = float(sample_fixed(y) - t.y[0]) * (1.0f / kSubpixelScale);
+  const float dx = offset_x(t, x);
+  const float dy = offset_y(t, y);
   const float z_plane = t.depth.at(dx, dy);
   float z = z_plane + t.depth_offset;
   z = std::clamp(z, 0.0f, 1.0f);
   if (!depth_passes(fc.depth_func, z, fb.zbuffer[p])) return;
-  if (fc.options->depth_write) fb.zbuffer[p] = z;
-  ++counters.shaded;
 
   const float inv_w = t.inv_w.at(dx, dy);
   const float w = 1.0f / inv_w;
-  const bool perspective = fc.options->interpolation == Interpolation::kPerspective;
   float var[kNumVaryings];
   for (int k = 0; k < kNumVaryings; ++k) {
+    if (!(fc.varying_mask & (1u << k))) {
+      var[k] = 0.0f;
+      continue;
+    }
     const float q = t.var[k].at(dx, dy);
-    var[k] = perspective ? q * w : q;
+    var[k] = fc.perspective ? q * w : q;
   }
 
+  const MaterialBinding& mat = fc.materials[t.mesh];
+  glm::vec4 base(var[kVarColor], var[kVarColor + 1], var[kVarColor + 2], var[kVarColor + 3]);
+  UvFrame uv;
+  if (mat.needs_uv_derivatives) {
+    uv = uv_frame(fc, t, x, y, glm::vec2(var[kVarUv], var[kVarUv + 1]));
+    if (mat.base_color) base *= mat.base_color.sample(uv.uv, uv.dx, uv.dy);
+  }
+  // Alpha cutoff before anything is written: a discarded fragment leaves the
+  // z-buffer as it was.
+  if (mat.alpha_mask && !(base.a >= mat.material->alpha_cutoff)) return;
+  if (fc.options->depth_write) fb.zbuffer[p] = z;
+  ++counters.shaded;
+
   if (!fb.depth.empty()) {
-    // Eye depth along the view axis is w_clip; with --ndc, the window depth
+    // Eye depth along the view axis is w_clip for a perspective camera; an
+    // orthographic one interpolates -z_eye; with --ndc, the window depth
     // (z_ndc + 1) / 2 of the OpenGL convention.
-    fb.depth[p] = !fc.options->ndc ? w : (fc.ndc_reversed ? 1.0f - z_plane : z_plane);
+    if (fc.options->ndc) {
+      fb.depth[p] = fc.ndc_reversed ? 1.0f - z_plane : z_plane;
+    } else {
+      fb.depth[p] = fc.ortho ? var[kVarEyeDepth] : w;
+    }
   }
   if (!fb.id.empty()) fb.id[p] = t.id;
   if (!fb.bary.empty()) {
@@ -146,8 +210,36 @@ inline void process_fragment(const FrameContext& fc, const SetupTriangle& t, int
     fb.normal[3 * p + 1] = n.y;
     fb.normal[3 * p + 2] = n.z;
   }
-  shade_fragment(fc.options->shading, var, t.back_facing, t.flat_color, fc.lighting,
-                 fb.color.data() + 4 * p);
+  uint8_t* out = fb.color.data() + 4 * p;
+  if (fc.options->shading == Shading::kPbr) {
+    const glm::vec3 c = shade_material_pbr(mat, var, base, uv, t.back_facing, fc.lighting);
+    out[0] = encode_srgb8(c.r);
+    out[1] = encode_srgb8(c.g);
+    out[2] = encode_srgb8(c.b);
+    out[3] = 255;
+  } else {
+    shade_fragment(fc.options->shading, var, base, t.back_facing, t.flat_color, fc.lighting, out);
+  }
+}
+
+// The varyings a frame needs: every slot is set up per triangle anyway, but
+// only these are evaluated per fragment.
+uint32_t needed_varyings(const RenderOptions& o, bool ortho, bool any_textures, bool any_normal_maps) {
+  uint32_t m = 0;
+  auto add = [&](int first, int count) {
+    for (int k = first; k < first + count; ++k) m |= 1u << k;
+  };
+  add(kVarColor, 4);
+  if (o.aovs & kAovBary) add(kVarB1, 2);
+  if ((o.aovs & kAovNormal) || o.shading == Shading::kPhong || o.shading == Shading::kBlinn ||
+      o.shading == Shading::kNormal || o.shading == Shading::kPbr)
+    add(kVarNormal, 3);
+  if (o.shading == Shading::kPhong || o.shading == Shading::kBlinn || o.shading == Shading::kPbr)
+    add(kVarPosition, 3);
+  if (ortho) add(kVarEyeDepth, 1);
+  if (any_textures) add(kVarUv, 2);
+  if (any_normal_maps && o.shading == Shading::kPbr) add(kVarTangent, 4);
+  return m;
 }
 
 // Base colour of a corner: vertex colour, else material, else 0.75 grey.
@@ -198,9 +290,8 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
                       depth_clear_value(reversed_depth));
 
   // ---- vertex stage, clipping and setup (one thread) -----------------------
-  const float aspect = float(options.width) / float(options.height);
   const glm::mat4 clip_from_world =
-      options.ndc ? glm::mat4(1.0f) : clip_matrix(camera, aspect, options.depth_mode);
+      options.ndc ? glm::mat4(1.0f) : clip_matrix(camera, options.width, options.height, options.depth_mode);
   const bool far_plane = options.clip_far && (options.ndc || std::isfinite(camera.far));
   const ClipPlanes planes = make_clip_planes(options.width, options.height, reversed_proj, far_plane);
 
@@ -209,13 +300,43 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   fc.options = &options;
   fc.depth_func = options.effective_depth_func();
   fc.ndc_reversed = ndc_reversed;
+  fc.ortho = !options.ndc && camera.projection == Projection::kOrthographic;
+  const glm::mat4 eye_from_world = options.ndc ? glm::mat4(1.0f) : view_matrix(camera);
   if (options.ndc) {
     fc.lighting.light_dir = glm::vec3(0.0f, 0.0f, -1.0f);  // NDC: the viewer looks down +z
     fc.lighting.eye_at_infinity = true;
   } else {
-    fc.lighting.light_dir = safe_normalize(camera.position - camera.focal_point);
+    // L = normalize(eye - target): the camera's +z axis in world space, read
+    // off the view matrix so that an explicit view (OpenCV extrinsics, glTF
+    // nodes) gets the same headlight as a look-at camera.
+    fc.lighting.light_dir = safe_normalize(
+        glm::vec3(eye_from_world[0][2], eye_from_world[1][2], eye_from_world[2][2]));
     fc.lighting.eye = camera.position;
+    // Orthographic: every view ray is parallel, V is the headlight direction.
+    fc.lighting.eye_at_infinity = fc.ortho;
   }
+  // Camera-relative lights to world space: camera axes are the rows of the
+  // view matrix's rotation (with --ndc, camera z towards the viewer is -z).
+  fc.lighting.light_count = 0;
+  for (const Light& light : options.lights) {
+    if (fc.lighting.light_count == Lighting::kMaxLights) break;
+    const glm::vec3 d = light.direction;
+    glm::vec3 world = options.ndc ? glm::vec3(d.x, d.y, -d.z)
+                                  : glm::transpose(glm::mat3(eye_from_world)) * d;
+    world = safe_normalize(world);
+    if (glm::dot(world, world) == 0.0f) continue;
+    fc.lighting.lights[fc.lighting.light_count++] = PbrLight{world, light.color * light.intensity};
+  }
+  im.materials.clear();
+  bool any_textures = false, any_normal_maps = false;
+  for (const Mesh& mesh : scene.meshes) {
+    im.materials.push_back(bind_material(mesh, scene, options));
+    any_textures |= im.materials.back().needs_uv_derivatives;
+    any_normal_maps |= im.materials.back().normal && im.materials.back().has_tangents;
+  }
+  fc.materials = im.materials.data();
+  fc.perspective = options.interpolation == Interpolation::kPerspective;
+  fc.varying_mask = needed_varyings(options, fc.ortho, any_textures, any_normal_maps);
 
   im.triangles.clear();
   uint32_t id_base = 0;
@@ -273,6 +394,9 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
         const glm::vec2 uv = mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[idx[k]];
         c.var[kVarUv] = uv.x;
         c.var[kVarUv + 1] = uv.y;
+        c.var[kVarEyeDepth] = -transform_to_clip(eye_from_world, *p[k]).z;
+        const glm::vec4 tangent = mesh.tangents.empty() ? glm::vec4(0.0f) : mesh.tangents[idx[k]];
+        for (int i = 0; i < 4; ++i) c.var[kVarTangent + i] = tangent[i];
       }
       glm::vec4 flat_color(0.0f);
       if (options.shading == Shading::kFlat) {

@@ -69,9 +69,8 @@ float decode_srgb8(uint8_t encoded) {
   return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
 
-void shade_fragment(Shading mode, const float* var, bool back_facing, const glm::vec4& flat,
-                    const Lighting& lighting, uint8_t out[4]) {
-  const glm::vec4 base(var[kVarColor], var[kVarColor + 1], var[kVarColor + 2], var[kVarColor + 3]);
+void shade_fragment(Shading mode, const float* var, const glm::vec4& base, bool back_facing,
+                    const glm::vec4& flat, const Lighting& lighting, uint8_t out[4]) {
   glm::vec3 rgb(0.0f);
   switch (mode) {
     case Shading::kUnlit:
@@ -100,6 +99,7 @@ void shade_fragment(Shading mode, const float* var, bool back_facing, const glm:
       return;
     }
     case Shading::kDepth:  // written by a pass over the depth AOV after rasterization
+    case Shading::kPbr:    // shade_material_pbr (material.h)
       rgb = glm::vec3(0.0f);
       break;
   }

@@ -8,6 +8,7 @@
 
 #include "catmull/options.h"
 #include "geometry/vertex_stage.h"
+#include "shading/pbr.h"
 
 namespace catmull::detail {
 
@@ -18,6 +19,10 @@ struct Lighting {
   glm::vec3 light_dir{0.0f, 0.0f, 1.0f};  // unit, towards the light
   glm::vec3 eye{0.0f};
   bool eye_at_infinity = false;
+  // Shading::kPbr: RenderOptions::lights in world space (at most kMaxLights).
+  static constexpr int kMaxLights = 8;
+  PbrLight lights[kMaxLights];
+  int light_count = 0;
 
   glm::vec3 view_dir(const glm::vec3& p) const {  // unit, from p towards the eye
     if (eye_at_infinity) return light_dir;
@@ -54,10 +59,12 @@ inline uint8_t encode_unorm8(float v) {
   return uint8_t(v * 255.0f + 0.5f);
 }
 
-// The colour of one fragment, linear RGBA, from its interpolated varyings
-// `var` (kNumVaryings floats). `flat` is the triangle's kFlat colour.
-// Returns RGBA8 packed as 4 bytes in `out` (sRGB-encoded, except kNormal).
-void shade_fragment(Shading mode, const float* var, bool back_facing, const glm::vec4& flat,
-                    const Lighting& lighting, uint8_t out[4]);
+// The colour of one fragment for every mode but kPbr (see material.h), from
+// its interpolated varyings `var` (kNumVaryings floats) and its base colour
+// `base` (vertex or material colour times the base colour texture, linear).
+// `flat` is the triangle's kFlat colour. Writes RGBA8 to `out` (sRGB-encoded,
+// except kNormal).
+void shade_fragment(Shading mode, const float* var, const glm::vec4& base, bool back_facing,
+                    const glm::vec4& flat, const Lighting& lighting, uint8_t out[4]);
 
 }  // namespace catmull::detail

@@ -11,7 +11,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <string>
 
 #include "support/npy_read.h"
@@ -71,6 +70,23 @@ const char* kTrianglePly =
     "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
     "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
     "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+
+// kTrianglePly with its one face line replaced.
+std::string replace_face(std::string ply, const std::string& face) {
+  const size_t at = ply.find("3 0 1 2");
+  return ply.replace(at, 7, face);
+}
+
+// "catmull: tris=T frames=N median_ms=X min_ms=Y\n", exactly.
+bool is_timing_line(const std::string& s, int frames) {
+  int tris = 0, n = 0, used = 0;
+  double median = 0, min = 0;
+  if (std::sscanf(s.c_str(), "catmull: tris=%d frames=%d median_ms=%lf min_ms=%lf%n", &tris, &n,
+                  &median, &min, &used) != 4)
+    return false;
+  return n == frames && median >= min && min > 0 && s.substr(size_t(used)) == "\n" &&
+         s.find("median_ms=") != std::string::npos;
+}
 
 TEST_F(CliTest, RendersBuiltInSceneToPng) {
   const RunResult r = run("render --resolution 64,36 --output " + path("out.png"));
@@ -133,8 +149,8 @@ TEST_F(CliTest, BrokenPlyFilesAreInputErrors) {
       {"garbage.ply", "\x7f\x45\x4c\x46 this is not a ply file at all"},
       {"truncated.ply", good.substr(0, good.size() - 12)},
       {"header_only.ply", good.substr(0, good.find("end_header"))},
-      {"out_of_range.ply", std::regex_replace(good, std::regex("3 0 1 2"), "3 0 1 7")},
-      {"negative.ply", std::regex_replace(good, std::regex("3 0 1 2"), "3 0 -1 2")},
+      {"out_of_range.ply", replace_face(good, "3 0 1 7")},
+      {"negative.ply", replace_face(good, "3 0 -1 2")},
   };
   std::vector<std::string> inputs;
   for (const auto& [name, bytes] : cases) {
@@ -178,8 +194,7 @@ TEST_F(CliTest, BadAovSpecsAreUsageErrors) {
 TEST_F(CliTest, FramesPrintsExactlyOneTimingLine) {
   const RunResult r = run("render --resolution 64,36 --frames 3 --output " + path("out.png"));
   EXPECT_EQ(r.exit_code, 0) << r.out;
-  const std::regex line("^catmull: tris=[0-9]+ frames=3 median_ms=[0-9.]+ min_ms=[0-9.]+\n$");
-  EXPECT_TRUE(std::regex_match(r.out, line)) << r.out;
+  EXPECT_TRUE(is_timing_line(r.out, 3)) << r.out;
 }
 
 TEST_F(CliTest, WritesEveryAovAsNpy) {

@@ -224,7 +224,7 @@ TEST(ZBufferReversedProjection, MatrixGivesNFminusZOverZFminusN) {
   camera.far = 10000.0f;
   const double n = camera.near, f = camera.far;
   for (DepthMode mode : kModes) {
-    const glm::mat4 p = projection_matrix(camera, 1.5f, mode);
+    const glm::mat4 p = projection_matrix(camera, 3, 2, mode);
     for (double z : {0.1, 0.25, 1.0, 3.0, 10.0, 100.0, 1000.0, 5000.0, 9999.0, 10000.0}) {
       const glm::vec4 c = transform_to_clip(p, glm::vec3(0.0f, 0.0f, float(-z)));
       EXPECT_EQ(c.w, float(z));
@@ -238,7 +238,7 @@ TEST(ZBufferReversedProjection, MatrixGivesNFminusZOverZFminusN) {
     }
   }
   // Near maps to 1 and far to 0.
-  const glm::mat4 p = projection_matrix(camera, 1.5f, DepthMode::kReversed);
+  const glm::mat4 p = projection_matrix(camera, 3, 2, DepthMode::kReversed);
   const glm::vec4 at_near = transform_to_clip(p, glm::vec3(0.0f, 0.0f, -camera.near));
   const glm::vec4 at_far = transform_to_clip(p, glm::vec3(0.0f, 0.0f, -camera.far));
   EXPECT_NEAR(at_near.z / at_near.w, 1.0f, 1e-6f);
@@ -250,7 +250,7 @@ TEST(ZBufferReversedProjection, InfiniteFarGivesNOverZ) {
   Camera camera;
   camera.near = 0.1f;
   camera.far = std::numeric_limits<float>::infinity();
-  const glm::mat4 p = projection_matrix(camera, 1.0f, DepthMode::kReversed);
+  const glm::mat4 p = projection_matrix(camera, 1, 1, DepthMode::kReversed);
   for (float z : {0.1f, 1.0f, 7.0f, 1000.0f, 1e6f}) {
     const glm::vec4 c = transform_to_clip(p, glm::vec3(0.0f, 0.0f, -z));
     EXPECT_EQ(c.z, camera.near);

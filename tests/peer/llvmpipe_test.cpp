@@ -339,10 +339,10 @@ bool inside_view_volume(const glm::vec4& c) {
 }
 
 // The triangles of `mesh` whose three corners are inside the view volume of
-// `camera` at this aspect, as a new mesh (positions, indices and material
+// `camera` at this image size, as a new mesh (positions, indices and material
 // only; ids renumbered in order).
-Mesh on_screen_part(const Mesh& mesh, const Camera& camera, float aspect) {
-  const glm::mat4 m = clip_matrix(camera, aspect, DepthMode::kStandard);
+Mesh on_screen_part(const Mesh& mesh, const Camera& camera, int width, int height) {
+  const glm::mat4 m = clip_matrix(camera, width, height, DepthMode::kStandard);
   Mesh out;
   out.name = mesh.name + "_on_screen";
   out.material = mesh.material;
@@ -502,13 +502,12 @@ class LlvmpipeTest : public ::testing::Test {
   // difference; otherwise differing ids stay under kMaxDifferCrossingBorder.
   void run_case(const std::string& scene_name, const Scene& scene, const Camera& camera, int width, int height,
                 bool ndc, bool on_screen) {
-    const float aspect = aspect_of(width, height);
-    const glm::mat4 standard = clip_matrix(camera, aspect, DepthMode::kStandard);
+    const glm::mat4 standard = clip_matrix(camera, width, height, DepthMode::kStandard);
     if (!ndc) {
       // catmull's reversed projection differs from the standard one only in
       // its z row, so its x, y, w (all that snapping and 1/w see) are the
       // ones GL gets here, bit for bit.
-      const glm::mat4 reversed = clip_matrix(camera, aspect, DepthMode::kReversed);
+      const glm::mat4 reversed = clip_matrix(camera, width, height, DepthMode::kReversed);
       for (int col = 0; col < 4; ++col) {
         for (int row : {0, 1, 3}) {
           ASSERT_EQ(standard[col][row], reversed[col][row]) << "clip matrix row " << row << " column " << col;
@@ -616,7 +615,7 @@ class LlvmpipeTest : public ::testing::Test {
     const Camera camera = test::soup_camera();
     for (const Resolution& r : kResolutions) {
       Scene scene;
-      scene.meshes.push_back(on_screen_part(soup, camera, aspect_of(r.width, r.height)));
+      scene.meshes.push_back(on_screen_part(soup, camera, r.width, r.height));
       std::printf("peer: %s at %dx%d: %zu of %d triangles wholly on screen\n", name, r.width, r.height,
                   scene.meshes[0].triangle_count(), count);
       run_case(name, scene, camera, r.width, r.height, false, true);

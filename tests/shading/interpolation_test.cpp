@@ -162,7 +162,7 @@ UvReport uv_errors(const Mesh& mesh, const Framebuffer& fb, const Basis& b) {
 TEST(Interpolation, CornersOnSnappingLattice) {
   const Camera camera = grazing_camera();
   const Mesh mesh = ground_quad(basis_of(camera));
-  const glm::mat4 m = clip_matrix(camera, float(kWidth) / float(kHeight), DepthMode::kReversed);
+  const glm::mat4 m = clip_matrix(camera, kWidth, kHeight, DepthMode::kReversed);
   for (const glm::vec3& p : mesh.positions) {
     const glm::vec4 c = transform_to_clip(m, p);
     const float r = 1.0f / c.w;
