@@ -61,10 +61,15 @@ target_link_libraries(catmull PUBLIC glm::glm PRIVATE Threads::Threads $<BUILD_I
 target_include_directories(catmull SYSTEM PRIVATE /usr/include/stb)
 
 # ---- io: model files (depends on the core, never the reverse) ----------------
-add_library(catmull_io src/io/ply.cpp)
+# assimp reads the model formats; Debian's package exports assimp::assimp.
+# catmull_io is static, so the installed package finds assimp too
+# (cmake/catmullConfig.cmake.in).
+find_package(assimp REQUIRED)
+add_library(catmull_io src/io/ply.cpp src/io/model_import.cpp)
 add_library(catmull::catmull_io ALIAS catmull_io)
 target_include_directories(catmull_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(catmull_io PUBLIC catmull PRIVATE $<BUILD_INTERFACE:catmull_flags>)
+target_include_directories(catmull_io SYSTEM PRIVATE /usr/include/stb)
+target_link_libraries(catmull_io PUBLIC catmull PRIVATE assimp::assimp $<BUILD_INTERFACE:catmull_flags>)
 
 # ---- apps ---------------------------------------------------------------------
 find_package(CLI11 REQUIRED)

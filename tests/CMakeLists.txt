@@ -29,6 +29,7 @@ catmull_add_tests(shading)
 catmull_add_tests(equivalence)
 catmull_add_tests(io)
 catmull_add_tests(cli)
+catmull_add_tests(camera)
 catmull_add_tests(texture)
 add_dependencies(catmull_test_support catmull_cli)
 
@@ -53,4 +54,12 @@ if(NOT CATMULL_ASAN_BUILD)
       -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check
       -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
   set_tests_properties(install.find_package_example PROPERTIES LABELS install RUN_SERIAL TRUE)
+endif()
+
+# ---- io/import_test (catmull/io/model.h) --------------------------------------------
+# It opens models with assimp directly (to tell the files assimp itself cannot
+# read), and under the sanitizers walks only the smaller test models.
+target_link_libraries(import_test PRIVATE assimp::assimp)
+if(CATMULL_SANITIZE)
+  target_compile_definitions(import_test PRIVATE CATMULL_IMPORT_WALK_SUBSET=1)
 endif()

@@ -83,7 +83,7 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
             {"orthographic", Projection::kOrthographic}},
            "perspective (default) or ortho");
   render->add_option("--ortho-height", out.ortho_height,
-                     "orthographic view height in world units (default: fits the model)");
+                     "orthographic view height in world units (default: the perspective view's at the focal point)");
   render->add_option("--camera-azimuth-angle", out.camera_azimuth,
                      "degrees about the view up through the focal point, after framing (f3d)");
   render->add_option("--camera-elevation-angle", out.camera_elevation,

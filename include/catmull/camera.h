@@ -24,7 +24,7 @@ struct Camera {
   glm::vec3 focal_point{0.0f};
   glm::vec3 view_up{0.0f, 1.0f, 0.0f};
   float view_angle_deg = 30.0f;  // vertical field of view (gluPerspective fovy)
-  float near = 0.1f;             // > 0
+  float near = 0.1f;             // > 0 (orthographic: >= 0)
   float far = 1000.0f;           // > near, or +infinity (perspective only)
   Projection projection = Projection::kPerspective;
   float ortho_height = 2.0f;     // kOrthographic: height of the view volume, world units
@@ -98,9 +98,10 @@ OpencvPose opencv_pose(const Camera& camera);
 
 // f3d's (VTK's) camera azimuth: turns the camera position by `degrees` about
 // the view-up axis through the focal point, positive counter-clockwise seen
-// from the tip of view_up (from above), so 90 degrees takes a camera on +Z
-// looking at the origin to +X. The view up is then made orthogonal to the
-// view direction, as f3d does after every camera motion.
+// from the tip of the up axis (from above), so 90 degrees takes a camera on
+// +Z looking at the origin to +X. The axis is the camera's true up (row 1 of
+// the view matrix: view_up made orthogonal to the view direction), as in f3d,
+// whose camera setters orthogonalize the view up before any azimuth.
 Camera camera_azimuth(const Camera& camera, float degrees);
 
 // f3d's (VTK's) camera elevation: turns the camera rigidly (position and
@@ -115,12 +116,12 @@ Camera camera_elevation(const Camera& camera, float degrees);
 // the bounds.
 Camera frame_bounds(const Bounds& bounds, float aspect, float view_angle_deg = 30.0f);
 
-// Error text for a camera that cannot be used (zero field of view, near <= 0,
-// far <= near, position == focal point, up parallel to the view direction,
-// non-finite values, intrinsics with fx or fy <= 0 or on an orthographic
-// camera, ortho_height <= 0, an orthographic camera with an infinite far
-// plane, a view matrix that is not a rigid transform), or empty when it is
-// fine.
+// Error text for a camera that cannot be used (zero field of view, near <= 0
+// (orthographic: < 0), far <= near, position == focal point, up parallel to
+// the view direction, non-finite values, intrinsics with fx or fy <= 0 or on
+// an orthographic camera, ortho_height <= 0, an orthographic camera with an
+// infinite far plane, a view matrix that is not a rigid transform or whose
+// eye is not `position`), or empty when it is fine.
 const char* camera_problem(const Camera& camera);
 
 // The camera sidecar (docs/cameras.md, "The camera sidecar"): a JSON object

@@ -18,7 +18,10 @@
 // from sRGB on load (IEC 61966-2-1, in double, rounded once to float); alpha
 // is always linear (code / 255). kLinear textures are code / 255 in all four
 // channels. Mip levels are box-filtered in linear space, with straight
-// (not premultiplied) alpha, as glGenerateMipmap does.
+// (not premultiplied) alpha, as glGenerateMipmap does (hazard: the RGB of
+// fully transparent texels bleeds into the coarser levels). Odd sides use
+// the exact area weights of a 3-texel footprint (see src/texture/sampling.h,
+// box_taps): 5 -> 2 weighs texels 0, 1, 2 by 0.4, 0.4, 0.2.
 //
 // A Texture is immutable once made and may be sampled from any number of
 // threads at once. sample() allocates nothing, takes no lock, and gives the

@@ -10,16 +10,22 @@
 #include <cstdint>
 #include <numbers>
 #include <utility>
+#include <vector>
+
+#include "catmull/texture.h"
 
 namespace catmull {
 namespace {
 
-// Floor: kFloorChecks x kFloorChecks squares of kCheckSize units, centred on
-// the origin: 400 x 400 units, 80 000 triangles.
+// Floor: kFloorChecks x kFloorChecks quads of kCheckSize units, centred on
+// the origin: 400 x 400 units, 80 000 triangles. Its colour is a mipmapped
+// checkerboard texture, one period per 2 x 2 quads, so that trilinear
+// filtering and perspective-correct interpolation show at the horizon.
 constexpr int kFloorChecks = 200;
 constexpr float kCheckSize = 2.0f;
-constexpr glm::vec4 kCheckLight{0.8f, 0.8f, 0.8f, 1.0f};  // linear RGBA
-constexpr glm::vec4 kCheckDark{0.1f, 0.1f, 0.1f, 1.0f};
+constexpr int kCheckTexels = 32;        // texels per check; the texture is 2 x 2 checks
+constexpr uint8_t kCheckLightSrgb = 231;  // linear 0.8, sRGB-encoded
+constexpr uint8_t kCheckDarkSrgb = 89;    // linear 0.1
 
 constexpr int kTeapotSegments = 12;
 constexpr glm::vec4 kTeapotColor{0.8f, 0.22f, 0.06f, 1.0f};  // warm red-orange
@@ -44,13 +50,30 @@ void add_quad(Mesh& mesh, const std::array<glm::vec3, 4>& corners, const glm::ve
   mesh.indices.insert(mesh.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
 }
 
-Mesh make_floor() {
+std::shared_ptr<const Texture> make_checker_texture() {
+  constexpr int side = 2 * kCheckTexels;
+  std::vector<uint8_t> rgba(size_t(side) * side * 4);
+  for (int y = 0; y < side; ++y) {
+    for (int x = 0; x < side; ++x) {
+      const bool light = (x / kCheckTexels + y / kCheckTexels) % 2 == 0;
+      uint8_t* t = &rgba[(size_t(y) * side + size_t(x)) * 4];
+      t[0] = t[1] = t[2] = light ? kCheckLightSrgb : kCheckDarkSrgb;
+      t[3] = 255;
+    }
+  }
+  return make_texture(side, side, rgba.data(), ColorSpace::kSrgb);
+}
+
+// `texture`: the checkerboard's index in Scene::textures.
+Mesh make_floor(int texture) {
   Mesh mesh;
   mesh.name = "floor";
+  mesh.material.base_color = glm::vec4(1.0f);
+  mesh.material.base_color_texture.texture = texture;  // repeat, trilinear
   const size_t checks = static_cast<size_t>(kFloorChecks) * kFloorChecks;
   mesh.positions.reserve(checks * 4);
   mesh.normals.reserve(checks * 4);
-  mesh.colors.reserve(checks * 4);
+  mesh.uvs.reserve(checks * 4);
   mesh.indices.reserve(checks * 6);
   const float origin = -0.5f * kFloorChecks * kCheckSize;
   const glm::vec3 up(0.0f, 1.0f, 0.0f);
@@ -60,12 +83,12 @@ Mesh make_floor() {
     for (int column = 0; column < kFloorChecks; ++column) {
       const float x0 = origin + static_cast<float>(column) * kCheckSize;
       const float x1 = x0 + kCheckSize;
-      const glm::vec4& color = (row + column) % 2 == 0 ? kCheckLight : kCheckDark;
       // Seen from above (+y), x0z0 -> x0z1 -> x1z1 -> x1z0 is counter-clockwise.
-      add_quad(mesh,
-               {glm::vec3(x0, 0.0f, z0), glm::vec3(x0, 0.0f, z1), glm::vec3(x1, 0.0f, z1),
-                glm::vec3(x1, 0.0f, z0)},
-               up, &color);
+      const std::array<glm::vec3, 4> corners = {glm::vec3(x0, 0.0f, z0), glm::vec3(x0, 0.0f, z1),
+                                                glm::vec3(x1, 0.0f, z1), glm::vec3(x1, 0.0f, z0)};
+      add_quad(mesh, corners, up, nullptr);
+      // One texture period per 2 x 2 quads: uv = world xz / (2 check sizes).
+      for (const glm::vec3& c : corners) mesh.uvs.push_back(glm::vec2(c.x, c.z) / (2.0f * kCheckSize));
     }
   }
   return mesh;
@@ -131,7 +154,8 @@ Mesh make_upright_quad(const char* name, float x0, float x1, float y0, float y1,
 
 Scene make_builtin_scene() {
   Scene scene;
-  scene.meshes.push_back(make_floor());
+  scene.textures.push_back(make_checker_texture());
+  scene.meshes.push_back(make_floor(0));
 
   Mesh teapot = make_teapot(kTeapotSegments);
   teapot.material.base_color = kTeapotColor;

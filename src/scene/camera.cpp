@@ -188,9 +188,9 @@ OpencvPose opencv_pose(const Camera& camera) {
 }
 
 Camera camera_azimuth(const Camera& camera, float degrees) {
-  // VTK's Azimuth turns about ViewUp as set; a camera given by its view
-  // matrix has its own up axis for that.
-  const glm::dvec3 up = camera.view ? view_row(*camera.view, 1) : glm::dvec3(camera.view_up);
+  // VTK's Azimuth turns about ViewUp, which f3d keeps orthogonal to the view
+  // direction (every camera setter orthogonalizes it): the view's up row.
+  const glm::dvec3 up = view_row(view_matrix(camera), 1);
   return turn_about(camera, glm::dvec3(camera.focal_point), up, degrees);
 }
 
@@ -223,9 +223,12 @@ Camera frame_bounds(const Bounds& bounds, float aspect, float view_angle_deg) {
 const char* camera_problem(const Camera& camera) {
   if (!finite3(camera.position) || !finite3(camera.focal_point) || !finite3(camera.view_up))
     return "camera position, focal point and view up must be finite";
-  if (!(camera.near > 0.0f) || !std::isfinite(camera.near)) return "near plane must be > 0";
+  const bool ortho = camera.projection == Projection::kOrthographic;
+  // An orthographic near plane may be at the eye (glTF allows znear = 0 there).
+  if (!(ortho ? camera.near >= 0.0f : camera.near > 0.0f) || !std::isfinite(camera.near))
+    return ortho ? "near plane must be >= 0" : "near plane must be > 0";
   if (!(camera.far > camera.near)) return "far plane must be greater than near";
-  if (camera.projection == Projection::kOrthographic) {
+  if (ortho) {
     if (!(camera.ortho_height > 0.0f) || !std::isfinite(camera.ortho_height))
       return "orthographic height must be > 0";
     if (!std::isfinite(camera.far)) return "an orthographic camera needs a finite far plane";

@@ -7,6 +7,9 @@
 
 namespace catmull {
 
+// The largest texture halves down to 1 x 1 in exactly kMaxTextureLevels levels.
+static_assert((1 << (kMaxTextureLevels - 1)) == kMaxTextureSide);
+
 namespace {
 
 // 8-bit sRGB code to linear [0, 1]: the IEC 61966-2-1 curve in double,
