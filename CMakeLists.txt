@@ -49,6 +49,7 @@ add_library(catmull
   src/shading/material.cpp
   src/frame/framebuffer.cpp
   src/frame/output.cpp
+  src/frame/exr_output.cpp
   src/pipeline/renderer.cpp
   src/threading/pool.cpp
   src/texture/texture.cpp
@@ -59,6 +60,11 @@ target_include_directories(catmull
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(catmull PUBLIC glm::glm PRIVATE Threads::Threads $<BUILD_INTERFACE:catmull_flags>)
 target_include_directories(catmull SYSTEM PRIVATE /usr/include/stb)
+# EXR AOVs: Debian's libtinyexr-dev is a shared library (it links zlib
+# itself) with a CMake package; the header is only included, without
+# TINYEXR_IMPLEMENTATION.
+find_package(tinyexr REQUIRED)
+target_link_libraries(catmull PRIVATE tinyexr::tinyexr)
 
 # ---- io: model files (depends on the core, never the reverse) ----------------
 # assimp reads the model formats; Debian's package exports assimp::assimp.
@@ -73,7 +79,7 @@ target_link_libraries(catmull_io PUBLIC catmull PRIVATE assimp::assimp $<BUILD_I
 
 # ---- apps ---------------------------------------------------------------------
 find_package(CLI11 REQUIRED)
-add_executable(catmull_cli apps/catmull/main.cpp apps/catmull/cli_options.cpp)
+add_executable(catmull_cli apps/catmull/main.cpp apps/catmull/cli_options.cpp apps/catmull/views.cpp)
 set_target_properties(catmull_cli PROPERTIES OUTPUT_NAME catmull)
 target_link_libraries(catmull_cli PRIVATE catmull catmull_io CLI11::CLI11 catmull_flags)
 

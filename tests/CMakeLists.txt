@@ -31,6 +31,7 @@ catmull_add_tests(io)
 catmull_add_tests(cli)
 catmull_add_tests(camera)
 catmull_add_tests(texture)
+catmull_add_tests(frame)
 add_dependencies(catmull_test_support catmull_cli)
 
 # The llvmpipe reference peer: OpenGL through EGL, surfaceless. Not under the
@@ -57,9 +58,13 @@ if(NOT CATMULL_ASAN_BUILD)
 endif()
 
 # ---- io/import_test (catmull/io/model.h) --------------------------------------------
-# It opens models with assimp directly (to tell the files assimp itself cannot
-# read), and under the sanitizers walks only the smaller test models.
+# It also opens models with assimp directly, to tell the files assimp itself
+# cannot read.
 target_link_libraries(import_test PRIVATE assimp::assimp)
-if(CATMULL_SANITIZE)
-  target_compile_definitions(import_test PRIVATE CATMULL_IMPORT_WALK_SUBSET=1)
-endif()
+
+# ---- frame/exr_output_test, cli/views_test: read EXR back with tinyexr ----------
+target_link_libraries(exr_output_test PRIVATE tinyexr::tinyexr)
+target_link_libraries(views_test PRIVATE tinyexr::tinyexr)
+# ...and fuzzes the views-file parser of the CLI directly.
+target_sources(views_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/catmull/views.cpp)
+target_include_directories(views_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/catmull)

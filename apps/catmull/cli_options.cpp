@@ -1,11 +1,16 @@
 #include "cli_options.h"
 
+#include <algorithm>
+#include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <sstream>
 
 #include <CLI/CLI.hpp>
+
+#include "views.h"
 
 namespace catmull::cli {
 
@@ -40,6 +45,15 @@ glm::vec3 parse_vec3(const std::string& flag, const std::string& text) {
   return glm::vec3(v[0], v[1], v[2]);
 }
 
+// `path` ends in `ext` (".npy"), in any case.
+bool has_extension(const std::string& path, const std::string& ext) {
+  if (path.size() < ext.size()) return false;
+  for (size_t i = 0; i < ext.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(path[path.size() - ext.size() + i])) != ext[i]) return false;
+  }
+  return true;
+}
+
 template <class E>
 CLI::Option* add_enum(CLI::App& app, const std::string& name, E& target,
                       const std::map<std::string, E>& names, const std::string& help) {
@@ -61,7 +75,9 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
   std::optional<DepthFunc> depth_func;
   bool no_depth_write = false;
   render->add_option("model", out.model, "model file (.ply); none: the built-in scene");
-  render->add_option("-o,--output", out.output, "output PNG (default render.png)");
+  CLI::Option* output_opt = render->add_option(
+      "-o,--output", out.output,
+      "output PNG (default render.png; with --views or --turntable a pattern, default render_%04d.png)");
   render->add_option("--resolution", resolution, "W,H in pixels (default 1280,720)");
   CLI::Option* position_opt = render->add_option("--camera-position", position, "X,Y,Z");
   CLI::Option* focal_opt = render->add_option("--camera-focal-point", focal, "X,Y,Z");
@@ -115,20 +131,52 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
   add_enum(*render, "--interp", o.interpolation,
            {{"perspective", Interpolation::kPerspective}, {"affine", Interpolation::kAffine}},
            "perspective (default) or affine");
-  add_enum(*render, "--shading", o.shading,
+  auto* shading_option = add_enum(*render, "--shading", o.shading,
            {{"unlit", Shading::kUnlit}, {"flat", Shading::kFlat}, {"gouraud", Shading::kGouraud},
             {"phong", Shading::kPhong}, {"blinn", Shading::kBlinn}, {"normal", Shading::kNormal},
             {"depth", Shading::kDepth}, {"pbr", Shading::kPbr}},
-           "unlit|flat|gouraud|phong|blinn (default)|normal|depth|pbr");
+           "unlit|flat|gouraud|phong|blinn|normal|depth|pbr (default: pbr for models with "
+           "materials, else blinn)");
+  std::vector<std::string> light_specs;
+  bool no_background = false;
+  std::optional<TextureFilter> filter;
+  render->add_option("--light", light_specs,
+                     "X,Y,Z[,R,G,B[,I]]: a directional light for pbr, towards the light in camera "
+                     "space (x right, y up, z to the viewer); repeatable; default a headlight and a "
+                     "key light");
+  render->add_option("--filter", filter, "texture filter for every material: nearest|bilinear|trilinear")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, TextureFilter>{{"nearest", TextureFilter::kNearest},
+                                               {"bilinear", TextureFilter::kBilinear},
+                                               {"trilinear", TextureFilter::kTrilinear}},
+          CLI::ignore_case));
+  render->add_option("--aniso", o.anisotropy, "anisotropic filtering, up to N probes (1..16)")
+      ->check(CLI::Range(1, 16));
+  render->add_flag("--no-background", no_background,
+                   "transparent background: alpha exactly 0 where nothing was drawn");
+  render->add_flag("--strict", out.strict, "treat every import warning as an error");
   add_enum(*render, "--cull", o.cull,
            {{"none", CullMode::kNone}, {"back", CullMode::kBack}, {"front", CullMode::kFront}},
            "none (default), back or front");
   render->add_option("--background", background, "R,G,B[,A], linear 0..1 (default 0.05,0.05,0.05,1)");
   render->add_option("--threads", o.threads, "worker threads (default 0: all cores)")
       ->check(CLI::Range(0, 1024));
-  render->add_option("--aov", aov_specs, "NAME=FILE.npy, NAME one of depth|id|bary|normal|overdraw");
-  render->add_option("--frames", out.frames, "render N timed frames after a warm-up, print timings")
-      ->check(CLI::Range(1, 100000));
+  render->add_option("--aov", aov_specs,
+                     "NAME=FILE.npy or NAME=FILE.exr, NAME one of depth|id|bary|normal|overdraw");
+  CLI::Option* frames_opt =
+      render->add_option("--frames", out.frames, "render N timed frames after a warm-up, print timings")
+          ->check(CLI::Range(1, 100000));
+  CLI::Option* views_opt =
+      render->add_option("--views", out.views_file,
+                         "render one view per line of FILE (JSON objects: docs in README); outputs are "
+                         "patterns such as out_%04d.png")
+          ->excludes(frames_opt);
+  render->add_option("--turntable", out.turntable,
+                     "render N views turning about the view up, azimuth 360*i/N degrees; outputs are "
+                     "patterns such as out_%04d.png")
+      ->check(CLI::Range(1, 100000))
+      ->excludes(frames_opt)
+      ->excludes(views_opt);
 
   try {
     app.parse(argc, argv);
@@ -155,12 +203,9 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
     }
     if (!extrinsics.empty()) {
       const auto v = parse_list("--camera-extrinsics", extrinsics, 12, 12);
-      OpencvPose pose;
-      for (int row = 0; row < 3; ++row) {
-        for (int col = 0; col < 3; ++col) pose.r[col][row] = v[size_t(4 * row + col)];
-        pose.t[row] = v[size_t(4 * row + 3)];
-      }
-      out.camera_extrinsics = pose;
+      std::array<float, 12> m;
+      std::copy(v.begin(), v.end(), m.begin());
+      out.camera_extrinsics = pose_from_row_major(m);
     }
     if (out.projection == Projection::kOrthographic && out.camera_intrinsics)
       throw CLI::ValidationError("--camera-intrinsics", "pinhole intrinsics need a perspective projection");
@@ -184,6 +229,29 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
       const auto v = parse_list("--background", background, 3, 4);
       o.background = glm::vec4(v[0], v[1], v[2], v.size() > 3 ? v[3] : 1.0f);
     }
+    if (no_background) {
+      if (!background.empty())
+        throw CLI::ValidationError("--no-background", "cannot be combined with --background");
+      o.background = glm::vec4(0.0f);
+    }
+    if (!light_specs.empty()) {
+      o.lights.clear();
+      for (const std::string& spec : light_specs) {
+        const auto v = parse_list("--light", spec, 3, 7);
+        if (v.size() != 3 && v.size() != 6 && v.size() != 7)
+          throw CLI::ValidationError("--light", "'" + spec + "' needs X,Y,Z[,R,G,B[,I]]");
+        Light light;
+        light.direction = glm::vec3(v[0], v[1], v[2]);
+        if (glm::length(light.direction) == 0.0f)
+          throw CLI::ValidationError("--light", "'" + spec + "' has a zero direction");
+        if (v.size() >= 6) light.color = glm::vec3(v[3], v[4], v[5]);
+        if (v.size() == 7) light.intensity = v[6];
+        o.lights.push_back(light);
+      }
+      if (o.lights.size() > 8) throw CLI::ValidationError("--light", "at most 8 lights");
+    }
+    if (filter) o.texture_filter = filter;
+    out.shading_given = shading_option->count() > 0;
     if (depth_func) o.depth_func = depth_func;
     o.depth_write = !no_depth_write;
     const std::map<std::string, Aov> aov_names = {{"depth", kAovDepth}, {"id", kAovId},
@@ -192,16 +260,28 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
     for (const std::string& spec : aov_specs) {
       const size_t eq = spec.find('=');
       if (eq == std::string::npos || eq + 1 == spec.size())
-        throw CLI::ValidationError("--aov", "'" + spec + "' must be NAME=FILE.npy");
+        throw CLI::ValidationError("--aov", "'" + spec + "' must be NAME=FILE.npy or NAME=FILE.exr");
       const auto it = aov_names.find(spec.substr(0, eq));
       if (it == aov_names.end())
         throw CLI::ValidationError("--aov", "unknown AOV '" + spec.substr(0, eq) +
                                                 "' (depth, id, bary, normal, overdraw)");
       const std::string path = spec.substr(eq + 1);
-      if (path.size() < 4 || path.substr(path.size() - 4) != ".npy")
-        throw CLI::ValidationError("--aov", "'" + path + "': only .npy output is supported so far");
+      if (!has_extension(path, ".npy") && !has_extension(path, ".exr"))
+        throw CLI::ValidationError("--aov", "'" + path + "': AOV files end in .npy or .exr");
       out.aovs.push_back({it->second, path});
       o.aovs |= it->second;
+    }
+    if (out.multi_view()) {
+      const char* flag = out.turntable > 0 ? "--turntable" : "--views";
+      if (o.ndc) throw CLI::ValidationError(flag, "needs a camera (not --ndc)");
+      if (output_opt->count() == 0) out.output = "render_%04d.png";
+      auto check = [&](const std::string& option, const std::string& pattern) {
+        if (auto p = parse_frame_pattern(pattern); !p)
+          throw CLI::ValidationError(option, p.error().message + " (with " + flag + ")");
+      };
+      check("--output", out.output);
+      for (const AovRequest& a : out.aovs) check("--aov", a.path);
+      if (!out.camera_out.empty()) check("--camera-out", out.camera_out);
     }
   } catch (const CLI::CallForHelp&) {
     std::fputs(app.help().c_str(), stdout);

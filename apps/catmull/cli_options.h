@@ -32,6 +32,13 @@ struct RenderCommand {
   std::string camera_out;                         // camera sidecar JSON, empty: none
   std::vector<AovRequest> aovs;
   int frames = 0;                         // > 0: time this many frames
+  bool shading_given = false;             // --shading was on the command line
+  bool strict = false;                    // --strict: import warnings are errors
+  // Many views (then output, every AOV path and camera_out are FramePattern
+  // patterns, views.h): a views file, or a turntable of this many views.
+  std::string views_file;                 // --views, empty: none
+  int turntable = 0;                      // --turntable N, 0: none
+  bool multi_view() const { return !views_file.empty() || turntable > 0; }
 };
 
 // Parses argv. Returns 0 to go on, or the exit code to stop with (0 after

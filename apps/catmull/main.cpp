@@ -1,17 +1,23 @@
 // catmull: the command-line renderer. A plain user of the public API.
 //   catmull render [MODEL] [--output FILE.png] [...]   (catmull render --help)
+//   catmull render [MODEL] --views FILE | --turntable N --output out_%04d.png
 // Exit codes: 0 done, 1 bad input (a model, a camera that cannot be used,
 // an output that cannot be written), 2 bad usage.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "catmull/catmull.h"
+#include "catmull/io/model.h"
 #include "catmull/io/ply.h"
 #include "cli_options.h"
+#include "views.h"
 
 namespace {
 
@@ -27,7 +33,9 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return tail == suffix;
 }
 
-catmull::Result<catmull::Scene> load_scene(const std::string& model) {
+// The built-in scene, a .ply through catmull's own reader, anything else
+// through the importer. Import warnings are printed here, one line each.
+catmull::Result<catmull::Scene> load_scene(const std::string& model, bool strict) {
   if (model.empty()) return catmull::make_builtin_scene();
   if (ends_with(model, ".ply")) {
     auto mesh = catmull::io::read_ply(model);
@@ -36,7 +44,22 @@ catmull::Result<catmull::Scene> load_scene(const std::string& model) {
     scene.meshes.push_back(std::move(mesh).value());
     return scene;
   }
-  return catmull::make_error(model + ": unsupported model format (supported: .ply)");
+  catmull::io::ImportOptions options;
+  options.strict = strict;
+  auto imported = catmull::io::load_model(model, options);
+  if (!imported) return imported.error();
+  for (const std::string& w : imported.value().warnings)
+    std::fprintf(stderr, "catmull: warning: %s\n", w.c_str());
+  return std::move(imported.value().scene);
+}
+
+// "Models that carry materials" get PBR by default: a glTF material, a
+// texture, or a colour from a material file.
+bool has_materials(const catmull::Scene& scene) {
+  for (const catmull::Mesh& m : scene.meshes) {
+    if (m.material.pbr || m.material.has_textures() || m.material.base_color) return true;
+  }
+  return false;
 }
 
 // Any flag that shapes the camera (a camera the user got wrong is a usage
@@ -104,8 +127,9 @@ catmull::Result<catmull::Camera> choose_camera(const catmull::cli::RenderCommand
   if (cmd.camera_azimuth) camera = catmull::camera_azimuth(camera, *cmd.camera_azimuth);
   if (cmd.camera_elevation) camera = catmull::camera_elevation(camera, *cmd.camera_elevation);
   if (any_pose && !cmd.near && !cmd.far) {
-    // Near and far enclosing the bounds as seen from the given position.
-    if (!bounds.empty) {
+    // Near and far enclosing the bounds as seen from the given position
+    // (none when it is the focal point: validate says so, not a NaN near).
+    if (!bounds.empty && camera.position != camera.focal_point) {
       const glm::vec3 dir = glm::normalize(camera.focal_point - camera.position);
       const float d = glm::dot(bounds.center() - camera.position, dir);
       const float r = std::max(bounds.radius(), 1e-6f);
@@ -117,6 +141,108 @@ catmull::Result<catmull::Camera> choose_camera(const catmull::cli::RenderCommand
   if (cmd.far) camera.far = *cmd.far;
   return camera;
 }
+
+// The command for one line of a views file: the line's fields replace the
+// flags of the same meaning, and the ones they cannot go with (a pose
+// replaces the other kind of pose, intrinsics replace the view angle).
+catmull::cli::RenderCommand apply_view(const catmull::cli::RenderCommand& base,
+                                       const catmull::cli::ViewSpec& view) {
+  catmull::cli::RenderCommand c = base;
+  if (view.extrinsics) {
+    c.camera_extrinsics = view.extrinsics;
+    c.camera_position.reset();
+    c.camera_focal_point.reset();
+    c.camera_view_up.reset();
+  }
+  if (view.position || view.focal_point || view.view_up) c.camera_extrinsics.reset();
+  if (view.position) c.camera_position = view.position;
+  if (view.focal_point) c.camera_focal_point = view.focal_point;
+  if (view.view_up) c.camera_view_up = view.view_up;
+  if (view.view_angle) {
+    c.camera_view_angle = view.view_angle;
+    c.camera_intrinsics.reset();
+  }
+  if (view.intrinsics) {
+    c.camera_intrinsics = view.intrinsics;
+    c.camera_view_angle.reset();
+  }
+  if (view.azimuth) c.camera_azimuth = view.azimuth;
+  if (view.elevation) c.camera_elevation = view.elevation;
+  if (view.near) c.near = view.near;
+  if (view.far) c.far = view.far;
+  return c;
+}
+
+// An AOV array as .exr or .npy, by the path's extension (cli_options allows
+// only those two).
+template <class T>
+catmull::Result<void> write_array(const std::string& path, int width, int height, int channels,
+                                  const T* data) {
+  if (ends_with(path, ".exr")) return catmull::write_exr(path, width, height, channels, data);
+  return catmull::write_npy(path, width, height, channels, data);
+}
+
+// Every output of one view: the colour PNG, the AOVs, the camera sidecar.
+// `name` turns an output path of the command into this view's file name.
+template <class Name>
+catmull::Result<void> write_outputs(const catmull::cli::RenderCommand& cmd, const catmull::Framebuffer& fb,
+                                    const catmull::Camera& camera, const Name& name) {
+  if (auto w = catmull::write_png(name(cmd.output), fb); !w) return w;
+  const int W = fb.width, H = fb.height;
+  for (const auto& a : cmd.aovs) {
+    catmull::Result<void> w;
+    const std::string path = name(a.path);
+    switch (a.aov) {
+      case catmull::kAovDepth: w = write_array(path, W, H, 1, fb.depth.data()); break;
+      case catmull::kAovId: w = write_array(path, W, H, 1, fb.id.data()); break;
+      case catmull::kAovBary: w = write_array(path, W, H, 2, fb.bary.data()); break;
+      case catmull::kAovNormal: w = write_array(path, W, H, 3, fb.normal.data()); break;
+      case catmull::kAovOverdraw: w = write_array(path, W, H, 1, fb.overdraw.data()); break;
+      default: break;
+    }
+    if (!w) return w;
+  }
+  if (!cmd.camera_out.empty()) {
+    const std::string json = catmull::camera_json(camera, W, H, cmd.options.depth_mode);
+    const std::vector<uint8_t> bytes(json.begin(), json.end());
+    if (auto w = catmull::write_file_atomic(name(cmd.camera_out), bytes); !w) return w;
+  }
+  return {};
+}
+
+// "[########............] 12/40 views" on stderr, redrawn in place with
+// '\r', only when stderr is a terminal (never into a log or a pipe).
+class Progress {
+ public:
+  explicit Progress(int total) : total_(total), enabled_(::isatty(STDERR_FILENO) == 1) {}
+  ~Progress() { end_line(); }
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+
+  void update(int done) {
+    if (!enabled_) return;
+    constexpr int kWidth = 20;  // characters between the brackets
+    const int filled = int(int64_t(done) * kWidth / total_);
+    char bar[kWidth + 1];
+    for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
+    bar[kWidth] = '\0';
+    std::fprintf(stderr, "\r[%s] %d/%d views", bar, done, total_);
+    std::fflush(stderr);
+    drawn_ = true;
+  }
+
+  // Ends the bar's line, so that what is printed next starts on its own.
+  void end_line() {
+    if (!drawn_) return;
+    std::fputc('\n', stderr);
+    drawn_ = false;
+  }
+
+ private:
+  int total_;
+  bool enabled_;
+  bool drawn_ = false;
+};
 
 }  // namespace
 
@@ -132,66 +258,130 @@ int main(int argc, char** argv) {
   if (cmd.near && !(*cmd.near > 0.0f)) return fail(2, "--near must be > 0");
   if (cmd.far && !(*cmd.far > 0.0f)) return fail(2, "--far must be > 0");
 
-  auto loaded = load_scene(cmd.model);
+  std::vector<catmull::cli::ViewSpec> view_specs;
+  if (!cmd.views_file.empty()) {
+    auto read = catmull::cli::read_views_file(cmd.views_file);
+    if (!read) return fail(1, read.error().message);
+    view_specs = std::move(read).value();
+  }
+
+  auto loaded = load_scene(cmd.model, cmd.strict);
   if (!loaded) return fail(1, loaded.error().message);
   const catmull::Scene& scene = loaded.value();
   if (auto v = catmull::validate(scene); !v) return fail(1, cmd.model + ": " + v.error().message);
+  if (!cmd.shading_given && !cmd.model.empty() && has_materials(scene))
+    cmd.options.shading = catmull::Shading::kPbr;
 
-  auto chosen = choose_camera(cmd, scene);
-  if (!chosen) return fail(1, chosen.error().message);
-  const catmull::Camera& camera = chosen.value();
-  if (cmd.ortho_height && camera.projection != catmull::Projection::kOrthographic)
-    return fail(2, "--ortho-height needs an orthographic camera (--projection ortho)");
-  if (auto v = catmull::validate(cmd.options, camera); !v)
-    return fail(user_camera(cmd) ? 2 : 1, "camera: " + v.error().message);
+  // Every camera first, so that a bad view stops the command before any
+  // file is written. One view without --views or --turntable.
+  std::vector<catmull::Camera> cameras;
+  const int view_count = !view_specs.empty() ? int(view_specs.size()) : std::max(cmd.turntable, 1);
+  cameras.reserve(size_t(view_count));
+  for (int i = 0; i < view_count; ++i) {
+    catmull::cli::RenderCommand view_cmd;
+    std::string where;  // the views file line, for messages
+    int code = user_camera(cmd) ? 2 : 1;
+    if (!view_specs.empty()) {
+      const catmull::cli::ViewSpec& spec = view_specs[size_t(i)];
+      view_cmd = apply_view(cmd, spec);
+      where = cmd.views_file + ":" + std::to_string(spec.line) + ": ";
+      code = 1;  // the views file is input
+    } else {
+      view_cmd = cmd;
+      // View i turns by 360 i / N degrees on top of any --camera-azimuth-angle,
+      // before the elevation (f3d's order), so that the turntable keeps the
+      // view up as its axis; view 0 is the plain camera, exactly.
+      if (i > 0) view_cmd.camera_azimuth = cmd.camera_azimuth.value_or(0.0f) + float(360.0 * i / cmd.turntable);
+    }
+    auto chosen = choose_camera(view_cmd, scene);
+    if (!chosen) return fail(1, where + chosen.error().message);
+    const catmull::Camera& camera = chosen.value();
+    if (cmd.ortho_height && camera.projection != catmull::Projection::kOrthographic)
+      return fail(2, "--ortho-height needs an orthographic camera (--projection ortho)");
+    if (auto v = catmull::validate(cmd.options, camera); !v)
+      return fail(code, where + "camera: " + v.error().message);
+    cameras.push_back(camera);
+  }
 
+  // One Renderer and one Framebuffer for every view: scratch memory, worker
+  // threads and targets are allocated once.
   catmull::Renderer renderer;
   catmull::Framebuffer fb;
-  auto stats = renderer.render(scene, camera, cmd.options, fb);
-  if (!stats) return fail(1, stats.error().message);
 
-  if (cmd.frames > 0) {
-    std::vector<double> ms;
-    ms.reserve(size_t(cmd.frames));
-    for (int i = 0; i < cmd.frames; ++i) {
-      const auto t0 = std::chrono::steady_clock::now();
-      stats = renderer.render(scene, camera, cmd.options, fb);
-      const auto t1 = std::chrono::steady_clock::now();
-      if (!stats) return fail(1, stats.error().message);
-      ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+  if (!cmd.multi_view()) {
+    const catmull::Camera& camera = cameras[0];
+    auto stats = renderer.render(scene, camera, cmd.options, fb);
+    if (!stats) return fail(1, stats.error().message);
+
+    if (cmd.frames > 0) {
+      std::vector<double> ms;
+      ms.reserve(size_t(cmd.frames));
+      for (int i = 0; i < cmd.frames; ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        stats = renderer.render(scene, camera, cmd.options, fb);
+        const auto t1 = std::chrono::steady_clock::now();
+        if (!stats) return fail(1, stats.error().message);
+        ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      }
+      std::vector<double> sorted = ms;
+      std::sort(sorted.begin(), sorted.end());
+      const size_t n = sorted.size();
+      const double median = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+      std::printf("catmull: tris=%llu frames=%d median_ms=%.3f min_ms=%.3f\n",
+                  (unsigned long long)scene.triangle_count(), cmd.frames, median, sorted[0]);
     }
-    std::vector<double> sorted = ms;
-    std::sort(sorted.begin(), sorted.end());
-    const size_t n = sorted.size();
-    const double median = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
-    std::printf("catmull: tris=%llu frames=%d median_ms=%.3f min_ms=%.3f\n",
-                (unsigned long long)scene.triangle_count(), cmd.frames, median, sorted[0]);
-  }
 
-  const catmull::RenderStats& s = stats.value();
-  if (s.triangles_nonfinite > 0) {
-    std::fprintf(stderr, "catmull: warning: dropped %llu triangles with NaN or infinite positions\n",
-                 (unsigned long long)s.triangles_nonfinite);
-  }
-
-  if (auto w = catmull::write_png(cmd.output, fb); !w) return fail(1, w.error().message);
-  for (const auto& a : cmd.aovs) {
-    catmull::Result<void> w;
-    const int W = fb.width, H = fb.height;
-    switch (a.aov) {
-      case catmull::kAovDepth: w = catmull::write_npy(a.path, W, H, 1, fb.depth.data()); break;
-      case catmull::kAovId: w = catmull::write_npy(a.path, W, H, 1, fb.id.data()); break;
-      case catmull::kAovBary: w = catmull::write_npy(a.path, W, H, 2, fb.bary.data()); break;
-      case catmull::kAovNormal: w = catmull::write_npy(a.path, W, H, 3, fb.normal.data()); break;
-      case catmull::kAovOverdraw: w = catmull::write_npy(a.path, W, H, 1, fb.overdraw.data()); break;
-      default: break;
+    const catmull::RenderStats& s = stats.value();
+    if (s.triangles_nonfinite > 0) {
+      std::fprintf(stderr, "catmull: warning: dropped %llu triangles with NaN or infinite positions\n",
+                   (unsigned long long)s.triangles_nonfinite);
     }
-    if (!w) return fail(1, w.error().message);
+    auto same = [](const std::string& path) { return path; };
+    if (auto w = write_outputs(cmd, fb, camera, same); !w) return fail(1, w.error().message);
+    return 0;
   }
-  if (!cmd.camera_out.empty()) {
-    const std::string json = catmull::camera_json(camera, fb.width, fb.height, cmd.options.depth_mode);
-    const std::vector<uint8_t> bytes(json.begin(), json.end());
-    if (auto w = catmull::write_file_atomic(cmd.camera_out, bytes); !w) return fail(1, w.error().message);
+
+  // Many views: outputs are patterns (checked by parse_command_line).
+  struct Pattern {
+    std::string path;
+    catmull::cli::FramePattern pattern;
+  };
+  std::vector<Pattern> patterns;
+  auto add_pattern = [&](const std::string& path) {
+    if (path.empty()) return;
+    if (auto p = catmull::cli::parse_frame_pattern(path)) patterns.push_back({path, p.value()});
+  };
+  add_pattern(cmd.output);
+  for (const auto& a : cmd.aovs) add_pattern(a.path);
+  add_pattern(cmd.camera_out);
+
+  Progress progress(view_count);
+  bool warned = false;
+  for (int i = 0; i < view_count; ++i) {
+    auto stats = renderer.render(scene, cameras[size_t(i)], cmd.options, fb);
+    if (!stats) {
+      progress.end_line();
+      return fail(1, stats.error().message);
+    }
+    // Mostly the same triangles in every view (NaN in the model): warn once,
+    // at the first view that drops any.
+    if (!warned && stats.value().triangles_nonfinite > 0) {
+      progress.end_line();
+      std::fprintf(stderr, "catmull: warning: dropped %llu triangles with NaN or infinite positions\n",
+                   (unsigned long long)stats.value().triangles_nonfinite);
+      warned = true;
+    }
+    auto numbered = [&](const std::string& path) {
+      for (const Pattern& p : patterns) {
+        if (p.path == path) return catmull::cli::format_frame(p.pattern, i);
+      }
+      return path;
+    };
+    if (auto w = write_outputs(cmd, fb, cameras[size_t(i)], numbered); !w) {
+      progress.end_line();
+      return fail(1, w.error().message);
+    }
+    progress.update(i + 1);
   }
   return 0;
 }

@@ -24,10 +24,19 @@
 // 5.2 hides: whether a camera has a zfar (assimp substitutes 100), and how
 // many triangles a primitive had before assimp dropped the ones with
 // out-of-range indices (it only logs that it did).
-#include "catmull/io/model.h"
+#include <assimp/DefaultIOSystem.h>
+#include <assimp/GltfMaterial.h>
+#include <assimp/commonMetaData.h>
+#include <assimp/config.h>
+#include <assimp/material.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
 
 #include <algorithm>
 #include <array>
+#include <assimp/DefaultLogger.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/LogStream.hpp>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -49,15 +58,7 @@
 #include <utility>
 #include <vector>
 
-#include <assimp/DefaultIOSystem.h>
-#include <assimp/DefaultLogger.hpp>
-#include <assimp/GltfMaterial.h>
-#include <assimp/Importer.hpp>
-#include <assimp/LogStream.hpp>
-#include <assimp/config.h>
-#include <assimp/material.h>
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
+#include "catmull/io/model.h"
 
 #define STB_IMAGE_STATIC
 #define STB_IMAGE_IMPLEMENTATION
@@ -101,8 +102,12 @@ std::string extension_of(const std::string& path) {
   return lower(fs::path(path).extension().string());
 }
 
-bool finite(const aiVector3D& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
-bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const aiVector3D& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+bool finite(const glm::vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 // IEC 61966-2-1 decoding of one channel in [0, 1], in double, rounded once.
 float srgb_to_linear(float encoded) {
@@ -169,11 +174,12 @@ std::mutex& import_mutex() {
 class CaptureStream : public Assimp::LogStream {
  public:
   explicit CaptureStream(std::vector<std::string>* out) : out_(out) {}
-  // Lines look like "Warn,  T0: text\n": keep the text.
+  // Lines look like "Warn,  T0: text\n" (severity, thread): keep the text.
   void write(const char* message) override {
     std::string_view s(message);
     const size_t colon = s.find(": ");
-    if (colon != std::string_view::npos && s.substr(0, colon).find(", T") != std::string_view::npos) {
+    if (colon != std::string_view::npos && (s.starts_with("Warn,") || s.starts_with("Error,") ||
+                                            s.starts_with("Info,") || s.starts_with("Debug,"))) {
       s.remove_prefix(colon + 2);
     }
     while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.remove_suffix(1);
@@ -214,7 +220,8 @@ bool is_noise(const std::string& message) {
          message == "OBJ: No object detected to attach a new mesh instance.";
 }
 
-constexpr std::string_view kAssimpDroppedFaces = "Some faces had out-of-range indices. Those faces were dropped.";
+constexpr std::string_view kAssimpDroppedFaces =
+    "Some faces had out-of-range indices. Those faces were dropped.";
 constexpr std::string_view kObjMissingMaterial = "OBJ: failed to locate material ";
 
 // Files are opened as named, else with '\' read as '/' (paths written on
@@ -222,16 +229,20 @@ constexpr std::string_view kObjMissingMaterial = "OBJ: failed to locate material
 class SlashTolerantIOSystem : public Assimp::DefaultIOSystem {
  public:
   bool Exists(const char* file) const override {
-    return DefaultIOSystem::Exists(file) || (has_backslash(file) && DefaultIOSystem::Exists(fixed(file).c_str()));
+    return DefaultIOSystem::Exists(file) ||
+           (has_backslash(file) && DefaultIOSystem::Exists(fixed(file).c_str()));
   }
   Assimp::IOStream* Open(const char* file, const char* mode) override {
     Assimp::IOStream* stream = DefaultIOSystem::Open(file, mode);
-    if (stream == nullptr && has_backslash(file)) stream = DefaultIOSystem::Open(fixed(file).c_str(), mode);
+    if (stream == nullptr && has_backslash(file))
+      stream = DefaultIOSystem::Open(fixed(file).c_str(), mode);
     return stream;
   }
 
  private:
-  static bool has_backslash(const char* file) { return file != nullptr && std::strchr(file, '\\') != nullptr; }
+  static bool has_backslash(const char* file) {
+    return file != nullptr && std::strchr(file, '\\') != nullptr;
+  }
   static std::string fixed(const char* file) {
     std::string s(file);
     std::replace(s.begin(), s.end(), '\\', '/');
@@ -247,7 +258,7 @@ struct JsonValue {
   bool boolean = false;
   double number = 0.0;
   std::string text;
-  std::vector<JsonValue> items;  // array elements, or object member values
+  std::vector<JsonValue> items;   // array elements, or object member values
   std::vector<std::string> keys;  // object member names, parallel to items
 
   const JsonValue* get(std::string_view key) const {
@@ -257,7 +268,9 @@ struct JsonValue {
     }
     return nullptr;
   }
-  const JsonValue* at(size_t i) const { return kind == Kind::kArray && i < items.size() ? &items[i] : nullptr; }
+  const JsonValue* at(size_t i) const {
+    return kind == Kind::kArray && i < items.size() ? &items[i] : nullptr;
+  }
   std::optional<double> number_at(std::string_view key) const {
     const JsonValue* v = get(key);
     if (v == nullptr || v->kind != Kind::kNumber) return std::nullopt;
@@ -286,7 +299,9 @@ class JsonParser {
   static constexpr int kMaxDepth = 256;
 
   void skip_space() {
-    while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\t' || s_[pos_] == '\n' || s_[pos_] == '\r')) ++pos_;
+    while (pos_ < s_.size() &&
+           (s_[pos_] == ' ' || s_[pos_] == '\t' || s_[pos_] == '\n' || s_[pos_] == '\r'))
+      ++pos_;
   }
   bool eat(char c) {
     skip_space();
@@ -367,12 +382,26 @@ class JsonParser {
       if (pos_ >= s_.size()) return false;
       const char e = s_[pos_++];
       switch (e) {
-        case '"': case '\\': case '/': out.push_back(e); break;
-        case 'b': out.push_back('\b'); break;
-        case 'f': out.push_back('\f'); break;
-        case 'n': out.push_back('\n'); break;
-        case 'r': out.push_back('\r'); break;
-        case 't': out.push_back('\t'); break;
+        case '"':
+        case '\\':
+        case '/':
+          out.push_back(e);
+          break;
+        case 'b':
+          out.push_back('\b');
+          break;
+        case 'f':
+          out.push_back('\f');
+          break;
+        case 'n':
+          out.push_back('\n');
+          break;
+        case 'r':
+          out.push_back('\r');
+          break;
+        case 't':
+          out.push_back('\t');
+          break;
         case 'u': {
           if (pos_ + 4 > s_.size()) return false;
           unsigned code = 0;
@@ -391,7 +420,8 @@ class JsonParser {
           }
           break;
         }
-        default: return false;
+        default:
+          return false;
       }
     }
     return false;
@@ -415,7 +445,8 @@ std::optional<JsonValue> read_gltf_json(const std::string& path) {
   std::string text;
   if (got == head.size() && std::memcmp(head.data(), "glTF", 4) == 0) {
     const uint32_t chunk_length = read_le32(head.data() + 12);
-    if (std::memcmp(head.data() + 16, "JSON", 4) != 0 || chunk_length > kMaxGltfJsonBytes) return std::nullopt;
+    if (std::memcmp(head.data() + 16, "JSON", 4) != 0 || chunk_length > kMaxGltfJsonBytes)
+      return std::nullopt;
     text.resize(chunk_length);
     in.read(text.data(), static_cast<std::streamsize>(chunk_length));
     if (static_cast<uint32_t>(in.gcount()) != chunk_length) return std::nullopt;
@@ -435,9 +466,10 @@ std::optional<JsonValue> read_gltf_json(const std::string& path) {
 
 struct GltfCamera {
   bool perspective = true;
-  std::optional<double> yfov;   // radians
+  std::optional<double> yfov;  // radians (perspective)
+  std::optional<double> ymag;  // half the view volume's height (orthographic)
   std::optional<double> znear;
-  std::optional<double> zfar;   // absent: infinite
+  std::optional<double> zfar;  // absent: infinite (perspective)
 };
 
 struct GltfInfo {
@@ -449,12 +481,14 @@ struct GltfInfo {
 
 GltfInfo gltf_info(const JsonValue& root) {
   GltfInfo info;
-  if (const JsonValue* cameras = root.get("cameras"); cameras && cameras->kind == JsonValue::Kind::kArray) {
+  if (const JsonValue* cameras = root.get("cameras");
+      cameras && cameras->kind == JsonValue::Kind::kArray) {
     for (const JsonValue& c : cameras->items) {
       GltfCamera cam;
       cam.perspective = c.string_at("type") != "orthographic";
-      if (const JsonValue* p = c.get("perspective")) {
+      if (const JsonValue* p = c.get(cam.perspective ? "perspective" : "orthographic")) {
         cam.yfov = p->number_at("yfov");
+        cam.ymag = p->number_at("ymag");
         cam.znear = p->number_at("znear");
         cam.zfar = p->number_at("zfar");
       }
@@ -463,14 +497,16 @@ GltfInfo gltf_info(const JsonValue& root) {
   }
   const JsonValue* accessors = root.get("accessors");
   auto accessor_count = [&](const JsonValue* index) -> std::optional<uint64_t> {
-    if (index == nullptr || index->kind != JsonValue::Kind::kNumber || accessors == nullptr) return std::nullopt;
+    if (index == nullptr || index->kind != JsonValue::Kind::kNumber || accessors == nullptr)
+      return std::nullopt;
     const JsonValue* a = accessors->at(static_cast<size_t>(index->number));
     if (a == nullptr) return std::nullopt;
     const std::optional<double> count = a->number_at("count");
     if (!count || *count < 0) return std::nullopt;
     return static_cast<uint64_t>(*count);
   };
-  if (const JsonValue* meshes = root.get("meshes"); meshes && meshes->kind == JsonValue::Kind::kArray) {
+  if (const JsonValue* meshes = root.get("meshes");
+      meshes && meshes->kind == JsonValue::Kind::kArray) {
     for (const JsonValue& m : meshes->items) {
       const JsonValue* primitives = m.get("primitives");
       if (primitives == nullptr || primitives->kind != JsonValue::Kind::kArray) continue;
@@ -501,8 +537,9 @@ bool ply_colors_are_integer(const std::string& path) {
   in.read(header.data(), static_cast<std::streamsize>(header.size()));
   header.resize(static_cast<size_t>(in.gcount()));
   static const std::set<std::string> kRed = {"red", "r", "diffuse_red"};
-  static const std::set<std::string> kIntegerTypes = {"char", "uchar", "short", "ushort", "int", "uint",
-                                                      "int8", "uint8", "int16", "uint16", "int32", "uint32"};
+  static const std::set<std::string> kIntegerTypes = {"char",  "uchar",  "short", "ushort",
+                                                      "int",   "uint",   "int8",  "uint8",
+                                                      "int16", "uint16", "int32", "uint32"};
   bool in_vertex = false;
   size_t pos = 0;
   while (pos < header.size()) {
@@ -531,7 +568,8 @@ bool ply_colors_are_integer(const std::string& path) {
 
 // ---- reading material properties without trusting their stored size ---------------
 
-const aiMaterialProperty* find_property(const aiMaterial& m, const char* key, unsigned type, unsigned index) {
+const aiMaterialProperty* find_property(const aiMaterial& m, const char* key, unsigned type,
+                                        unsigned index) {
   const aiMaterialProperty* prop = nullptr;
   if (aiGetMaterialProperty(&m, key, type, index, &prop) != AI_SUCCESS) return nullptr;
   return prop;
@@ -550,26 +588,32 @@ std::optional<int> get_int(const aiMaterial& m, const char* key, unsigned type, 
   if (p->mType == aiPTI_Integer || p->mType == aiPTI_Buffer) {
     const unsigned n = std::min(p->mDataLength, 4u);
     uint32_t v = 0;
-    for (unsigned i = 0; i < n; ++i) v |= uint32_t(static_cast<unsigned char>(p->mData[i])) << (8 * i);
+    for (unsigned i = 0; i < n; ++i)
+      v |= uint32_t(static_cast<unsigned char>(p->mData[i])) << (8 * i);
     return static_cast<int>(v);
   }
   return std::nullopt;
 }
 
-std::optional<float> get_float(const aiMaterial& m, const char* key, unsigned type, unsigned index) {
+std::optional<float> get_float(const aiMaterial& m, const char* key, unsigned type,
+                               unsigned index) {
   ai_real v = 0;
-  if (find_property(m, key, type, index) == nullptr || m.Get(key, type, index, v) != AI_SUCCESS) return std::nullopt;
+  if (find_property(m, key, type, index) == nullptr || m.Get(key, type, index, v) != AI_SUCCESS)
+    return std::nullopt;
   return static_cast<float>(v);
 }
 
 // RGB or RGBA (alpha 1 when stored as RGB).
-std::optional<glm::vec4> get_color(const aiMaterial& m, const char* key, unsigned type, unsigned index) {
+std::optional<glm::vec4> get_color(const aiMaterial& m, const char* key, unsigned type,
+                                   unsigned index) {
   aiColor4D c;
-  if (find_property(m, key, type, index) == nullptr || m.Get(key, type, index, c) != AI_SUCCESS) return std::nullopt;
+  if (find_property(m, key, type, index) == nullptr || m.Get(key, type, index, c) != AI_SUCCESS)
+    return std::nullopt;
   return glm::vec4(c.r, c.g, c.b, c.a);
 }
 
-std::optional<std::string> get_string(const aiMaterial& m, const char* key, unsigned type, unsigned index) {
+std::optional<std::string> get_string(const aiMaterial& m, const char* key, unsigned type,
+                                      unsigned index) {
   aiString s;
   if (m.Get(key, type, index, s) != AI_SUCCESS) return std::nullopt;
   return std::string(s.C_Str());
@@ -591,7 +635,8 @@ Image decode_compressed(const unsigned char* bytes, size_t size) {
     return img;
   }
   int channels = 0;
-  stbi_uc* data = stbi_load_from_memory(bytes, static_cast<int>(size), &img.width, &img.height, &channels, 4);
+  stbi_uc* data =
+      stbi_load_from_memory(bytes, static_cast<int>(size), &img.width, &img.height, &channels, 4);
   if (data == nullptr) {
     img.problem = std::string("cannot decode: ") + stbi_failure_reason();
     return img;
@@ -604,16 +649,19 @@ Image decode_compressed(const unsigned char* bytes, size_t size) {
 Image decode_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Image{0, 0, {}, "cannot open"};
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                   std::istreambuf_iterator<char>());
   if (bytes.empty()) return Image{0, 0, {}, "empty file"};
   return decode_compressed(bytes.data(), bytes.size());
 }
 
 Image decode_embedded(const aiTexture& t) {
   if (t.pcData == nullptr) return Image{0, 0, {}, "no data"};
-  if (t.mHeight == 0) return decode_compressed(reinterpret_cast<const unsigned char*>(t.pcData), t.mWidth);
+  if (t.mHeight == 0)
+    return decode_compressed(reinterpret_cast<const unsigned char*>(t.pcData), t.mWidth);
   Image img;
-  if (t.mWidth > static_cast<unsigned>(kMaxTextureSide) || t.mHeight > static_cast<unsigned>(kMaxTextureSide)) {
+  if (t.mWidth > static_cast<unsigned>(kMaxTextureSide) ||
+      t.mHeight > static_cast<unsigned>(kMaxTextureSide)) {
     img.problem = "too large";
     return img;
   }
@@ -672,7 +720,8 @@ class TextureTable {
                 std::to_string(kMaxTextureSide) + " texels a side";
     }
     if (problem.empty()) {
-      std::shared_ptr<const Texture> t = make_texture(img.width, img.height, img.rgba.data(), space);
+      std::shared_ptr<const Texture> t =
+          make_texture(img.width, img.height, img.rgba.data(), space);
       if (t) {
         index = static_cast<int>(out_.textures.size());
         out_.textures.push_back(std::move(t));
@@ -747,7 +796,8 @@ Wrap to_wrap(int mode) {
 
 // glTF's minFilter picks mipmapping; without one, a NEAREST magFilter asks
 // for unfiltered texels; else the default (trilinear).
-TextureFilter to_filter(std::optional<int> min_filter, std::optional<int> mag_filter, TextureFilter fallback) {
+TextureFilter to_filter(std::optional<int> min_filter, std::optional<int> mag_filter,
+                        TextureFilter fallback) {
   if (min_filter) {
     switch (*min_filter) {
       case kGlNearest:
@@ -768,11 +818,12 @@ TextureFilter to_filter(std::optional<int> min_filter, std::optional<int> mag_fi
   return fallback;
 }
 
-TextureRef texture_ref(const aiMaterial& m, aiTextureType type, ColorSpace space, const std::string& name,
-                       TextureTable& table, Warnings& warnings) {
+TextureRef texture_ref(const aiMaterial& m, aiTextureType type, ColorSpace space,
+                       const std::string& name, TextureTable& table, Warnings& warnings) {
   TextureRef ref;
   aiString path;
-  if (m.GetTextureCount(type) == 0 || m.Get(AI_MATKEY_TEXTURE(type, 0), path) != AI_SUCCESS) return ref;
+  if (m.GetTextureCount(type) == 0 || m.Get(AI_MATKEY_TEXTURE(type, 0), path) != AI_SUCCESS)
+    return ref;
   ref.texture = table.get(path.C_Str(), space, name);
   if (!ref.valid()) return ref;
   ref.texcoord = get_int(m, AI_MATKEY_UVWSRC(type, 0)).value_or(0);
@@ -780,12 +831,16 @@ TextureRef texture_ref(const aiMaterial& m, aiTextureType type, ColorSpace space
     warnings.add("material '" + name + "' samples uv set " + std::to_string(ref.texcoord) +
                  "; only set 0 is imported");
   }
-  ref.sampler.wrap_u = to_wrap(get_int(m, AI_MATKEY_MAPPINGMODE_U(type, 0)).value_or(aiTextureMapMode_Wrap));
-  ref.sampler.wrap_v = to_wrap(get_int(m, AI_MATKEY_MAPPINGMODE_V(type, 0)).value_or(aiTextureMapMode_Wrap));
-  ref.sampler.filter = to_filter(get_int(m, AI_MATKEY_GLTF_MAPPINGFILTER_MIN(type, 0)),
-                                 get_int(m, AI_MATKEY_GLTF_MAPPINGFILTER_MAG(type, 0)), ref.sampler.filter);
+  ref.sampler.wrap_u =
+      to_wrap(get_int(m, AI_MATKEY_MAPPINGMODE_U(type, 0)).value_or(aiTextureMapMode_Wrap));
+  ref.sampler.wrap_v =
+      to_wrap(get_int(m, AI_MATKEY_MAPPINGMODE_V(type, 0)).value_or(aiTextureMapMode_Wrap));
+  ref.sampler.filter =
+      to_filter(get_int(m, AI_MATKEY_GLTF_MAPPINGFILTER_MIN(type, 0)),
+                get_int(m, AI_MATKEY_GLTF_MAPPINGFILTER_MAG(type, 0)), ref.sampler.filter);
   if (find_property(m, _AI_MATKEY_UVTRANSFORM_BASE, type, 0) != nullptr) {
-    warnings.add("material '" + name + "': texture transform (KHR_texture_transform or similar) ignored");
+    warnings.add("material '" + name +
+                 "': texture transform (KHR_texture_transform or similar) ignored");
   }
   return ref;
 }
@@ -794,7 +849,8 @@ Material convert_material(const aiMaterial& m, const MaterialContext& ctx, Textu
                           Warnings& warnings) {
   Material mat;
   mat.name = get_string(m, AI_MATKEY_NAME).value_or("");
-  if (ctx.ignore_file_materials || mat.name == AI_DEFAULT_MATERIAL_NAME || ctx.invented.count(mat.name)) {
+  if (ctx.ignore_file_materials || mat.name == AI_DEFAULT_MATERIAL_NAME ||
+      ctx.invented.count(mat.name)) {
     return mat;  // made up by assimp: keep the renderer's default colour
   }
   const std::string label = mat.name.empty() ? "(unnamed)" : mat.name;
@@ -816,36 +872,72 @@ Material convert_material(const aiMaterial& m, const MaterialContext& ctx, Textu
   if (const auto ke = get_color(m, AI_MATKEY_COLOR_EMISSIVE)) mat.emissive = glm::vec3(*ke);
 
   // Base colour: glTF stores it as both BASE_COLOR and DIFFUSE.
-  const aiTextureType base_type =
-      m.GetTextureCount(aiTextureType_BASE_COLOR) > 0 ? aiTextureType_BASE_COLOR : aiTextureType_DIFFUSE;
+  const aiTextureType base_type = m.GetTextureCount(aiTextureType_BASE_COLOR) > 0
+                                      ? aiTextureType_BASE_COLOR
+                                      : aiTextureType_DIFFUSE;
   mat.base_color_texture = texture_ref(m, base_type, ColorSpace::kSrgb, label, table, warnings);
-  if (mat.base_color_texture.valid() && !mat.base_color) mat.base_color = glm::vec4(1.0f, 1.0f, 1.0f, opacity);
-  mat.emissive_texture = texture_ref(m, aiTextureType_EMISSIVE, ColorSpace::kSrgb, label, table, warnings);
-  if (mat.emissive_texture.valid() && !get_color(m, AI_MATKEY_COLOR_EMISSIVE)) mat.emissive = glm::vec3(1.0f);
-  mat.normal_texture = texture_ref(m, aiTextureType_NORMALS, ColorSpace::kLinear, label, table, warnings);
+  if (mat.base_color_texture.valid() && !mat.base_color)
+    mat.base_color = glm::vec4(1.0f, 1.0f, 1.0f, opacity);
+  mat.emissive_texture =
+      texture_ref(m, aiTextureType_EMISSIVE, ColorSpace::kSrgb, label, table, warnings);
+  if (mat.emissive_texture.valid() && !get_color(m, AI_MATKEY_COLOR_EMISSIVE))
+    mat.emissive = glm::vec3(1.0f);
+  mat.normal_texture =
+      texture_ref(m, aiTextureType_NORMALS, ColorSpace::kLinear, label, table, warnings);
   if (mat.normal_texture.valid()) {
-    mat.normal_texture.scale = get_float(m, AI_MATKEY_GLTF_TEXTURE_SCALE(aiTextureType_NORMALS, 0)).value_or(1.0f);
+    mat.normal_texture.scale =
+        get_float(m, AI_MATKEY_GLTF_TEXTURE_SCALE(aiTextureType_NORMALS, 0)).value_or(1.0f);
   }
   if (ctx.gltf2) {
     // assimp 5.2's glTF 2 slots: metallicRoughness as UNKNOWN, occlusion as LIGHTMAP.
     mat.metallic_roughness_texture =
         texture_ref(m, aiTextureType_UNKNOWN, ColorSpace::kLinear, label, table, warnings);
-    mat.occlusion_texture = texture_ref(m, aiTextureType_LIGHTMAP, ColorSpace::kLinear, label, table, warnings);
+    mat.occlusion_texture =
+        texture_ref(m, aiTextureType_LIGHTMAP, ColorSpace::kLinear, label, table, warnings);
     if (mat.occlusion_texture.valid()) {
       mat.occlusion_texture.scale =
           get_float(m, AI_MATKEY_GLTF_TEXTURE_STRENGTH(aiTextureType_LIGHTMAP, 0)).value_or(1.0f);
     }
     const std::string mode = get_string(m, AI_MATKEY_GLTF_ALPHAMODE).value_or("OPAQUE");
-    mat.alpha_mode = mode == "MASK" ? AlphaMode::kMask : mode == "BLEND" ? AlphaMode::kBlend : AlphaMode::kOpaque;
+    mat.alpha_mode = mode == "MASK"    ? AlphaMode::kMask
+                     : mode == "BLEND" ? AlphaMode::kBlend
+                                       : AlphaMode::kOpaque;
     mat.alpha_cutoff = get_float(m, AI_MATKEY_GLTF_ALPHACUTOFF).value_or(0.5f);
   } else {
-    mat.occlusion_texture =
-        texture_ref(m, aiTextureType_AMBIENT_OCCLUSION, ColorSpace::kLinear, label, table, warnings);
+    mat.occlusion_texture = texture_ref(m, aiTextureType_AMBIENT_OCCLUSION, ColorSpace::kLinear,
+                                        label, table, warnings);
     if (mat.base_color && mat.base_color->a < 1.0f) mat.alpha_mode = AlphaMode::kBlend;
   }
   mat.double_sided = get_int(m, AI_MATKEY_TWOSIDED).value_or(0) != 0;
   return mat;
 }
+
+// Each material converted once, when a mesh instance first uses it (so that
+// unused materials load no textures and warn about none).
+class MaterialTable {
+ public:
+  MaterialTable(const aiScene& scene, const MaterialContext& ctx, TextureTable& textures,
+                Warnings& warnings)
+      : scene_(scene),
+        ctx_(ctx),
+        textures_(textures),
+        warnings_(warnings),
+        converted_(scene.mNumMaterials) {}
+  const Material& get(unsigned index) {
+    static const Material kNone;
+    if (index >= scene_.mNumMaterials || scene_.mMaterials[index] == nullptr) return kNone;
+    if (!converted_[index])
+      converted_[index] = convert_material(*scene_.mMaterials[index], ctx_, textures_, warnings_);
+    return *converted_[index];
+  }
+
+ private:
+  const aiScene& scene_;
+  const MaterialContext& ctx_;
+  TextureTable& textures_;
+  Warnings& warnings_;
+  std::vector<std::optional<Material>> converted_;
+};
 
 // ---- step 2: sanitise assimp's scene before post-processing ---------------------
 
@@ -890,6 +982,10 @@ std::vector<MeshStats> sanitize(aiScene& scene, uint64_t* repaired_normals) {
       }
       ++kept;
     }
+    // A point cloud: vertices and no faces at all (assimp's PLY reader).
+    if (mesh->mFaces == nullptr || mesh->mNumFaces == 0) {
+      if (mesh->mPrimitiveTypes & aiPrimitiveType_POINT) st.points += nv;
+    }
     mesh->mNumFaces = kept;
     mesh->mPrimitiveTypes = types;
     // Unreferenced now; finite values keep the spatial sort well-defined.
@@ -897,10 +993,16 @@ std::vector<MeshStats> sanitize(aiScene& scene, uint64_t* repaired_normals) {
       if (bad_vertex[v]) mesh->mVertices[v] = aiVector3D(0.0f, 0.0f, 0.0f);
     }
     if (mesh->mNormals == nullptr) continue;
+    // Only the normals of vertices that kept faces use.
+    std::vector<char> used(nv, 0);
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      for (unsigned k = 0; k < mesh->mFaces[f].mNumIndices; ++k)
+        used[mesh->mFaces[f].mIndices[k]] = 1;
+    }
     std::vector<unsigned> bad_normals;
     for (unsigned v = 0; v < nv; ++v) {
       const aiVector3D& n = mesh->mNormals[v];
-      if (!finite(n) || n.SquareLength() < kMinNormalLength2) bad_normals.push_back(v);
+      if (used[v] && (!finite(n) || n.SquareLength() < kMinNormalLength2)) bad_normals.push_back(v);
     }
     if (bad_normals.empty()) continue;
     // Area-weighted sum of the faces around each bad vertex.
@@ -922,7 +1024,8 @@ std::vector<MeshStats> sanitize(aiScene& scene, uint64_t* repaired_normals) {
     }
     for (auto& [v, sum] : sums) {
       const float len2 = sum.SquareLength();
-      mesh->mNormals[v] = finite(sum) && len2 >= kMinNormalLength2 ? sum / std::sqrt(len2) : aiVector3D(0.0f, 0.0f, 1.0f);
+      mesh->mNormals[v] = finite(sum) && len2 >= kMinNormalLength2 ? sum / std::sqrt(len2)
+                                                                   : aiVector3D(0.0f, 0.0f, 1.0f);
     }
     *repaired_normals += bad_normals.size();
   }
@@ -933,14 +1036,17 @@ std::vector<MeshStats> sanitize(aiScene& scene, uint64_t* repaired_normals) {
 
 glm::dmat4 to_glm(const aiMatrix4x4& m) {
   // aiMatrix4x4 is row-major (a4 = translation x); glm is column-major.
-  return glm::dmat4(m.a1, m.b1, m.c1, m.d1, m.a2, m.b2, m.c2, m.d2, m.a3, m.b3, m.c3, m.d3, m.a4, m.b4, m.c4, m.d4);
+  return glm::dmat4(m.a1, m.b1, m.c1, m.d1, m.a2, m.b2, m.c2, m.d2, m.a3, m.b3, m.c3, m.d3, m.a4,
+                    m.b4, m.c4, m.d4);
 }
 
 struct Transform {
   glm::dmat4 matrix{1.0};
   glm::dmat3 linear{1.0};
-  glm::dmat3 normal{1.0};  // cofactor matrix times sign(det): the inverse transpose up to a positive scale
-  bool mirrors = false;    // det < 0: winding flips
+  // The cofactor matrix times sign(det): the inverse transpose up to a
+  // positive scale, and defined for singular transforms too.
+  glm::dmat3 normal{1.0};
+  bool mirrors = false;  // det < 0: winding flips
   explicit Transform(const glm::dmat4& m) : matrix(m), linear(m) {
     const double det = glm::determinant(linear);
     mirrors = det < 0.0;
@@ -959,7 +1065,7 @@ glm::vec3 to_unit(const glm::dvec3& v, const glm::vec3& fallback) {
 
 struct FlattenContext {
   bool srgb_colors = false;  // vertex colours are sRGB-encoded (OBJ, integer PLY)
-  const std::vector<Material>* materials = nullptr;
+  MaterialTable* materials = nullptr;
   const std::vector<MeshStats>* stats = nullptr;
   uint64_t dropped_triangles = 0;
   uint64_t points = 0;
@@ -969,7 +1075,7 @@ struct FlattenContext {
 void append_instance(const aiMesh& src, const Transform& t, FlattenContext& ctx, Scene& out) {
   Mesh mesh;
   mesh.name = src.mName.C_Str();
-  if (src.mMaterialIndex < ctx.materials->size()) mesh.material = (*ctx.materials)[src.mMaterialIndex];
+  mesh.material = ctx.materials->get(src.mMaterialIndex);
   const unsigned nv = src.mVertices != nullptr ? src.mNumVertices : 0;
   mesh.positions.resize(nv);
   std::vector<char> bad(nv, 0);
@@ -986,12 +1092,14 @@ void append_instance(const aiMesh& src, const Transform& t, FlattenContext& ctx,
       mesh.normals[v] = to_unit(t.normal * glm::dvec3(n.x, n.y, n.z), glm::vec3(0.0f, 0.0f, 1.0f));
     }
   }
-  if (has_normals && src.mTangents != nullptr && src.mBitangents != nullptr && src.mTextureCoords[0] != nullptr) {
+  if (has_normals && src.mTangents != nullptr && src.mBitangents != nullptr &&
+      src.mTextureCoords[0] != nullptr) {
     mesh.tangents.resize(nv);
     for (unsigned v = 0; v < nv; ++v) {
       const aiVector3D& ta = src.mTangents[v];
       const aiVector3D& bi = src.mBitangents[v];
-      const glm::vec3 tw = to_unit(t.linear * glm::dvec3(ta.x, ta.y, ta.z), glm::vec3(1.0f, 0.0f, 0.0f));
+      const glm::vec3 tw =
+          to_unit(t.linear * glm::dvec3(ta.x, ta.y, ta.z), glm::vec3(1.0f, 0.0f, 0.0f));
       const glm::dvec3 bw = t.linear * glm::dvec3(bi.x, bi.y, bi.z);
       // glTF: bitangent = cross(normal, tangent) * w, pointing up the image.
       const double handed = glm::dot(glm::cross(glm::dvec3(mesh.normals[v]), glm::dvec3(tw)), bw);
@@ -1002,7 +1110,8 @@ void append_instance(const aiMesh& src, const Transform& t, FlattenContext& ctx,
     mesh.colors.resize(nv);
     for (unsigned v = 0; v < nv; ++v) {
       const aiColor4D& c = src.mColors[0][v];
-      mesh.colors[v] = ctx.srgb_colors ? glm::vec4(srgb_to_linear(c.r), srgb_to_linear(c.g), srgb_to_linear(c.b), c.a)
+      mesh.colors[v] = ctx.srgb_colors ? glm::vec4(srgb_to_linear(c.r), srgb_to_linear(c.g),
+                                                   srgb_to_linear(c.b), c.a)
                                        : glm::vec4(c.r, c.g, c.b, c.a);
     }
   }
@@ -1040,7 +1149,8 @@ struct NodeItem {
 // Pre-order walk; appends every mesh instance. Records the global transform
 // of the first node of each name in `cameras_wanted`.
 void flatten(const aiScene& scene, FlattenContext& ctx, Warnings& warnings, Scene& out,
-             const std::set<std::string>& cameras_wanted, std::map<std::string, glm::dmat4>& camera_nodes) {
+             const std::set<std::string>& cameras_wanted,
+             std::map<std::string, glm::dmat4>& camera_nodes) {
   std::vector<NodeItem> stack;
   std::unordered_set<const aiNode*> visited;
   stack.push_back({scene.mRootNode, glm::dmat4(1.0), 0});
@@ -1051,11 +1161,13 @@ void flatten(const aiScene& scene, FlattenContext& ctx, Warnings& warnings, Scen
     if (node == nullptr) continue;
     const std::string name = node->mName.C_Str();
     if (!visited.insert(node).second) {
-      warnings.add("node '" + name + "' appears more than once in the hierarchy (a cycle); repeat skipped");
+      warnings.add("node '" + name +
+                   "' appears more than once in the hierarchy (a cycle); repeat skipped");
       continue;
     }
     if (item.depth > kMaxNodeDepth) {
-      warnings.add("node hierarchy deeper than " + std::to_string(kMaxNodeDepth) + " levels; deeper nodes skipped");
+      warnings.add("node hierarchy deeper than " + std::to_string(kMaxNodeDepth) +
+                   " levels; deeper nodes skipped");
       continue;
     }
     const glm::dmat4 global = item.parent * to_glm(node->mTransformation);
@@ -1065,7 +1177,8 @@ void flatten(const aiScene& scene, FlattenContext& ctx, Warnings& warnings, Scen
       for (unsigned i = 0; i < node->mNumMeshes; ++i) {
         const unsigned m = node->mMeshes[i];
         if (m >= scene.mNumMeshes || scene.mMeshes[m] == nullptr) {
-          warnings.add("node '" + name + "' references mesh " + std::to_string(m) + ", which does not exist; skipped");
+          warnings.add("node '" + name + "' references mesh " + std::to_string(m) +
+                       ", which does not exist; skipped");
           continue;
         }
         const MeshStats& st = (*ctx.stats)[m];
@@ -1076,14 +1189,61 @@ void flatten(const aiScene& scene, FlattenContext& ctx, Warnings& warnings, Scen
       }
     }
     if (node->mChildren == nullptr) continue;
-    for (unsigned c = node->mNumChildren; c-- > 0;) stack.push_back({node->mChildren[c], global, item.depth + 1});
+    for (unsigned c = node->mNumChildren; c-- > 0;)
+      stack.push_back({node->mChildren[c], global, item.depth + 1});
   }
 }
 
 std::string source_format(const aiScene& scene) {
   aiString format;
-  if (scene.mMetaData != nullptr && scene.mMetaData->Get(AI_METADATA_SOURCE_FORMAT, format)) return format.C_Str();
+  if (scene.mMetaData != nullptr && scene.mMetaData->Get(AI_METADATA_SOURCE_FORMAT, format))
+    return format.C_Str();
   return {};
+}
+
+// A camera placed by its node's global transform `g`. glTF cameras sit at
+// the node's origin looking down -Z with +Y up (assimp also copies the
+// node's translation into mPosition: not used); other formats' cameras are
+// relative to their node. `info`: what the glTF JSON says, when read.
+std::optional<Camera> convert_camera(const aiCamera& cam, bool gltf, const GltfCamera* info,
+                                     const glm::dmat4& g, Warnings& warnings) {
+  const std::string name = cam.mName.C_Str();
+  Camera c;
+  const bool ortho = info != nullptr ? !info->perspective
+                                     : cam.mHorizontalFOV == 0.0f || cam.mOrthographicWidth > 0.0f;
+  const glm::dvec3 local_pos =
+      gltf ? glm::dvec3(0.0) : glm::dvec3(cam.mPosition.x, cam.mPosition.y, cam.mPosition.z);
+  const glm::dvec3 local_dir =
+      gltf ? glm::dvec3(0.0, 0.0, -1.0) : glm::dvec3(cam.mLookAt.x, cam.mLookAt.y, cam.mLookAt.z);
+  const glm::dvec3 local_up =
+      gltf ? glm::dvec3(0.0, 1.0, 0.0) : glm::dvec3(cam.mUp.x, cam.mUp.y, cam.mUp.z);
+  c.position = glm::vec3(g * glm::dvec4(local_pos, 1.0));
+  c.focal_point = c.position + to_unit(glm::dmat3(g) * local_dir, glm::vec3(0.0f));
+  c.view_up = to_unit(glm::dmat3(g) * local_up, glm::vec3(0.0f));
+  c.near = info != nullptr && info->znear ? static_cast<float>(*info->znear) : cam.mClipPlaneNear;
+  c.far = cam.mClipPlaneFar;
+  if (info != nullptr)
+    c.far = info->zfar ? static_cast<float>(*info->zfar) : std::numeric_limits<float>::infinity();
+  if (ortho) {
+    // glTF's ymag is half the height; assimp keeps xmag and xmag / ymag.
+    c.projection = Projection::kOrthographic;
+    double half_height =
+        cam.mAspect > 0.0f ? cam.mOrthographicWidth / cam.mAspect : cam.mOrthographicWidth;
+    if (info != nullptr && info->ymag) half_height = *info->ymag;
+    c.ortho_height = static_cast<float>(2.0 * half_height);
+  } else {
+    // assimp keeps the horizontal angle: 2 atan(tan(yfov / 2) * aspect).
+    double yfov = cam.mHorizontalFOV;
+    if (cam.mAspect > 0.0f)
+      yfov = 2.0 * std::atan(std::tan(cam.mHorizontalFOV * 0.5) / cam.mAspect);
+    if (info != nullptr && info->yfov) yfov = *info->yfov;
+    c.view_angle_deg = static_cast<float>(yfov * 180.0 / 3.14159265358979323846);
+  }
+  if (const char* problem = camera_problem(c); problem != nullptr && *problem != '\0') {
+    warnings.add("camera '" + name + "' skipped: " + problem);
+    return std::nullopt;
+  }
+  return c;
 }
 
 // ---- the import ------------------------------------------------------------------------
@@ -1097,7 +1257,9 @@ Result<ImportResult> import(const std::string& path, const ImportOptions& option
   Warnings warnings(path);
   std::vector<std::string> log;
 
-  std::lock_guard<std::mutex> lock(import_mutex());
+  // assimp logs to its process-wide logger while reading and
+  // post-processing; what follows touches only this importer's scene.
+  std::unique_lock<std::mutex> lock(import_mutex());
   Assimp::Importer importer;
   importer.SetIOHandler(new SlashTolerantIOSystem);  // the importer owns it
   importer.SetPropertyBool(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, true);
@@ -1128,7 +1290,8 @@ Result<ImportResult> import(const std::string& path, const ImportOptions& option
     }
     if (line.starts_with(kObjMissingMaterial)) {
       std::string name = line.substr(kObjMissingMaterial.size());
-      if (const size_t comma = name.rfind(", creating new material"); comma != std::string::npos) name.resize(comma);
+      if (const size_t comma = name.rfind(", creating new material"); comma != std::string::npos)
+        name.resize(comma);
       mctx.invented.insert(name);
     }
     warnings.add("assimp: " + line);
@@ -1158,7 +1321,8 @@ Result<ImportResult> import(const std::string& path, const ImportOptions& option
   if (!dropped_count_known) {
     warnings.add("assimp dropped triangles with out-of-range indices (it does not say how many)");
   }
-  if (repaired_normals > 0) {
+  // STL readers are expected to compute facet normals written as zero.
+  if (repaired_normals > 0 && ext != ".stl") {
     warnings.add("replaced " + std::to_string(repaired_normals) +
                  " zero or non-finite vertex normals by the geometric normal of their faces");
   }
@@ -1166,7 +1330,8 @@ Result<ImportResult> import(const std::string& path, const ImportOptions& option
   // Step 3.
   bool normal_maps = false;
   for (unsigned i = 0; i < scene.mNumMaterials; ++i) {
-    if (scene.mMaterials[i] != nullptr && scene.mMaterials[i]->GetTextureCount(aiTextureType_NORMALS) > 0) {
+    if (scene.mMaterials[i] != nullptr &&
+        scene.mMaterials[i]->GetTextureCount(aiTextureType_NORMALS) > 0) {
       normal_maps = true;
     }
   }
@@ -1176,19 +1341,13 @@ Result<ImportResult> import(const std::string& path, const ImportOptions& option
     return make_error(path + ": " + importer.GetErrorString());
   }
   const aiScene& processed = *importer.GetScene();
+  lock.unlock();
 
-  // Step 4.
-  TextureTable table(processed, fs::path(path).parent_path(), result.scene, warnings);
-  std::vector<Material> materials;
-  materials.reserve(processed.mNumMaterials);
-  for (unsigned i = 0; i < processed.mNumMaterials; ++i) {
-    materials.push_back(processed.mMaterials[i] != nullptr
-                            ? convert_material(*processed.mMaterials[i], mctx, table, warnings)
-                            : Material{});
-  }
-
-  // Step 5.
-  if (processed.mRootNode == nullptr) return make_error(path + ": no node hierarchy; no triangles to render");
+  // Steps 4 and 5 (materials converted as instances first use them).
+  TextureTable textures(processed, fs::path(path).parent_path(), result.scene, warnings);
+  MaterialTable materials(processed, mctx, textures, warnings);
+  if (processed.mRootNode == nullptr)
+    return make_error(path + ": no node hierarchy; no triangles to render");
   FlattenContext fctx;
   fctx.srgb_colors = ext == ".obj" || (ply && ply_colors_are_integer(path));
   fctx.materials = &materials;
@@ -1205,8 +1364,8 @@ Result<ImportResult> import(const std::string& path, const ImportOptions& option
                  " triangles with NaN/Inf positions or out-of-range indices");
   }
   if (fctx.points > 0 || fctx.lines > 0) {
-    warnings.add("skipped " + std::to_string(fctx.points) + " point and " + std::to_string(fctx.lines) +
-                 " line primitives (only triangles are rendered)");
+    warnings.add("skipped " + std::to_string(fctx.points) + " point and " +
+                 std::to_string(fctx.lines) + " line primitives (only triangles are rendered)");
   }
 
   for (unsigned i = 0; i < processed.mNumCameras; ++i) {
@@ -1215,51 +1374,31 @@ Result<ImportResult> import(const std::string& path, const ImportOptions& option
     const std::string name = cam->mName.C_Str();
     const auto node = camera_nodes.find(name);
     if (node == camera_nodes.end()) continue;  // not placed in the scene
-    const GltfCamera* info = gltf && i < gltf->cameras.size() ? &gltf->cameras[i] : nullptr;
-    const bool ortho = info != nullptr ? !info->perspective : cam->mHorizontalFOV == 0.0f || cam->mOrthographicWidth > 0.0f;
-    if (ortho) {
-      warnings.add("orthographic camera '" + name + "' skipped (not supported yet)");
-      continue;
+    if (std::optional<Camera> c = convert_camera(
+            *cam, gltf1 || gltf2, gltf && i < gltf->cameras.size() ? &gltf->cameras[i] : nullptr,
+            node->second, warnings)) {
+      result.scene.cameras.push_back(*c);
     }
-    // glTF cameras sit at their node's origin looking down -Z (assimp also
-    // copies the node's translation into mPosition: not used). Others are
-    // relative to their node.
-    const bool at_origin = gltf1 || gltf2;
-    const glm::dvec3 local_pos = at_origin ? glm::dvec3(0.0) : glm::dvec3(cam->mPosition.x, cam->mPosition.y, cam->mPosition.z);
-    const glm::dvec3 local_dir = at_origin ? glm::dvec3(0.0, 0.0, -1.0) : glm::dvec3(cam->mLookAt.x, cam->mLookAt.y, cam->mLookAt.z);
-    const glm::dvec3 local_up = at_origin ? glm::dvec3(0.0, 1.0, 0.0) : glm::dvec3(cam->mUp.x, cam->mUp.y, cam->mUp.z);
-    const glm::dmat4& g = node->second;
-    Camera c;
-    c.position = glm::vec3(g * glm::dvec4(local_pos, 1.0));
-    const glm::vec3 dir = to_unit(glm::dmat3(g) * local_dir, glm::vec3(0.0f));
-    c.focal_point = c.position + dir;
-    c.view_up = to_unit(glm::dmat3(g) * local_up, glm::vec3(0.0f));
-    double yfov = cam->mHorizontalFOV;
-    if (cam->mAspect > 0.0f) yfov = 2.0 * std::atan(std::tan(cam->mHorizontalFOV * 0.5) / cam->mAspect);
-    if (info != nullptr && info->yfov) yfov = *info->yfov;
-    c.view_angle_deg = static_cast<float>(yfov * 180.0 / 3.14159265358979323846);
-    c.near = info != nullptr && info->znear ? static_cast<float>(*info->znear) : cam->mClipPlaneNear;
-    if (info != nullptr) {
-      c.far = info->zfar ? static_cast<float>(*info->zfar) : std::numeric_limits<float>::infinity();
-    } else {
-      c.far = cam->mClipPlaneFar;
-    }
-    if (const char* problem = camera_problem(c); problem != nullptr && *problem != '\0') {
-      warnings.add("camera '" + name + "' skipped: " + problem);
-      continue;
-    }
-    result.scene.cameras.push_back(c);
   }
 
   result.warnings = warnings.lines();
   if (result.scene.triangle_count() == 0) {
-    std::string why = path + ": no triangles to render";
-    if (!result.warnings.empty()) why += " (" + result.warnings.front().substr(path.size() + 2) + ")";
-    return make_error(why);
+    std::string why;
+    if (fctx.dropped_triangles > 0) {
+      why = "all " + std::to_string(fctx.dropped_triangles) +
+            " triangles had NaN/Inf positions or out-of-range indices";
+    } else if (fctx.points > 0 || fctx.lines > 0) {
+      why = "only " + std::to_string(fctx.points) + " point and " + std::to_string(fctx.lines) +
+            " line primitives";
+    } else if (!result.warnings.empty()) {
+      why = result.warnings.front().substr(path.size() + 2);
+    }
+    return make_error(path + ": no triangles to render" + (why.empty() ? "" : " (" + why + ")"));
   }
   if (options.strict && !result.warnings.empty()) {
     std::string message = result.warnings.front();
-    if (result.warnings.size() > 1) message += " (and " + std::to_string(result.warnings.size() - 1) + " more warnings)";
+    if (result.warnings.size() > 1)
+      message += " (and " + std::to_string(result.warnings.size() - 1) + " more warnings)";
     return make_error(message + " [strict]");
   }
   return result;

@@ -40,6 +40,35 @@ void main() {
 }
 )";
 
+// Textured batches: the same vertex transform, plus uv passed through
+// (perspective-correct, at the pixel centre), and the fragment colour
+// u_color * texel in linear light; GL_FRAMEBUFFER_SRGB encodes it on write.
+// texture() takes its derivatives per 2x2 quad, as catmull does.
+constexpr const char* kTexturedVertexShader = R"(#version 330 core
+layout(location = 0) in vec4 a_clip;
+layout(location = 1) in vec2 a_uv;
+out vec2 v_uv;
+void main() {
+  gl_Position = vec4(a_clip.x, -a_clip.y, a_clip.z, a_clip.w);
+  v_uv = a_uv;
+}
+)";
+
+constexpr const char* kTexturedFragmentShader = R"(#version 330 core
+uniform uint u_first_id;
+uniform vec4 u_color;
+uniform sampler2D u_texture;
+in vec2 v_uv;
+layout(location = 0) out uint o_id;
+layout(location = 1) out float o_eye_depth;
+layout(location = 2) out vec4 o_color;
+void main() {
+  o_id = u_first_id + uint(gl_PrimitiveID);
+  o_eye_depth = 1.0 / gl_FragCoord.w;
+  o_color = u_color * texture(u_texture, v_uv);
+}
+)";
+
 constexpr uint32_t kClearId = 0xFFFFFFFFu;
 
 std::string egl_error_text(const char* what) {
@@ -88,6 +117,95 @@ Result<GLuint> compile_shader(GLenum type, const char* source) {
                       " shader does not compile: " + log.c_str());
   }
   return shader;
+}
+
+// Compiles and links a vertex + fragment program.
+Result<GLuint> link_program(const char* vertex_source, const char* fragment_source) {
+  Result<GLuint> vs = compile_shader(GL_VERTEX_SHADER, vertex_source);
+  if (!vs) return vs.error();
+  Result<GLuint> fs = compile_shader(GL_FRAGMENT_SHADER, fragment_source);
+  if (!fs) {
+    glDeleteShader(vs.value());
+    return fs.error();
+  }
+  const GLuint program = glCreateProgram();
+  glAttachShader(program, vs.value());
+  glAttachShader(program, fs.value());
+  glLinkProgram(program);
+  glDeleteShader(vs.value());
+  glDeleteShader(fs.value());
+  GLint linked = GL_FALSE;
+  glGetProgramiv(program, GL_LINK_STATUS, &linked);
+  if (linked != GL_TRUE) {
+    GLint length = 0;
+    glGetProgramiv(program, GL_INFO_LOG_LENGTH, &length);
+    std::string log(size_t(std::max(length, 1)), '\0');
+    glGetProgramInfoLog(program, GLsizei(log.size()), nullptr, log.data());
+    glDeleteProgram(program);
+    return make_error(std::string("GL reference: program does not link: ") + log.c_str());
+  }
+  return program;
+}
+
+GLint gl_wrap(Wrap w) {
+  switch (w) {
+    case Wrap::kRepeat:
+      return GL_REPEAT;
+    case Wrap::kClampToEdge:
+      return GL_CLAMP_TO_EDGE;
+    case Wrap::kMirroredRepeat:
+      return GL_MIRRORED_REPEAT;
+  }
+  return GL_REPEAT;
+}
+
+// catmull's filters as GL's: kTrilinear is GL_LINEAR_MIPMAP_LINEAR (GL_LINEAR
+// when magnified), kBilinear GL_LINEAR, kNearest GL_NEAREST (texture.h).
+GLint gl_min_filter(TextureFilter f) {
+  switch (f) {
+    case TextureFilter::kNearest:
+      return GL_NEAREST;
+    case TextureFilter::kBilinear:
+      return GL_LINEAR;
+    case TextureFilter::kTrilinear:
+      return GL_LINEAR_MIPMAP_LINEAR;
+  }
+  return GL_LINEAR;
+}
+
+GLint gl_mag_filter(TextureFilter f) {
+  return f == TextureFilter::kNearest ? GL_NEAREST : GL_LINEAR;
+}
+
+// The texture objects of one render(), deleted however it returns.
+struct TextureObjects {
+  std::vector<GLuint> names;
+  TextureObjects() = default;
+  TextureObjects(const TextureObjects&) = delete;
+  TextureObjects& operator=(const TextureObjects&) = delete;
+  ~TextureObjects() {
+    if (!names.empty()) glDeleteTextures(GLsizei(names.size()), names.data());
+  }
+};
+
+// An Error for a GlTexture whose levels do not have the OpenGL sizes or the
+// byte counts they should.
+Result<void> check_texture(const GlTexture& t, size_t index) {
+  const std::string name = "GL reference: texture " + std::to_string(index);
+  if (t.width < 1 || t.height < 1 || t.levels.empty())
+    return make_error(name + ": needs a positive size and level 0");
+  int w = t.width, h = t.height;
+  for (size_t l = 0; l < t.levels.size(); ++l) {
+    if (t.levels[l].size() != size_t(w) * size_t(h) * 4)
+      return make_error(name + ": level " + std::to_string(l) + " has " +
+                        std::to_string(t.levels[l].size()) + " bytes, not " + std::to_string(w) +
+                        "x" + std::to_string(h) + "x4");
+    if (w == 1 && h == 1 && l + 1 < t.levels.size())
+      return make_error(name + ": more levels than the chain down to 1x1");
+    w = std::max(1, w / 2);
+    h = std::max(1, h / 2);
+  }
+  return {};
 }
 
 }  // namespace
@@ -174,6 +292,9 @@ GlReference::~GlReference() {
     if (vbo_ != 0) glDeleteBuffers(1, &vbo_);
     if (vao_ != 0) glDeleteVertexArrays(1, &vao_);
     if (program_ != 0) glDeleteProgram(program_);
+    if (uv_vbo_ != 0) glDeleteBuffers(1, &uv_vbo_);
+    if (textured_vao_ != 0) glDeleteVertexArrays(1, &textured_vao_);
+    if (textured_program_ != 0) glDeleteProgram(textured_program_);
   }
 }
 
@@ -182,28 +303,9 @@ Result<void> GlReference::init() {
   if (Result<void> r = egl_->create(); !r) return r;
   if (const GLubyte* name = glGetString(GL_RENDERER)) renderer_ = reinterpret_cast<const char*>(name);
 
-  Result<GLuint> vs = compile_shader(GL_VERTEX_SHADER, kVertexShader);
-  if (!vs) return vs.error();
-  Result<GLuint> fs = compile_shader(GL_FRAGMENT_SHADER, kFragmentShader);
-  if (!fs) {
-    glDeleteShader(vs.value());
-    return fs.error();
-  }
-  program_ = glCreateProgram();
-  glAttachShader(program_, vs.value());
-  glAttachShader(program_, fs.value());
-  glLinkProgram(program_);
-  glDeleteShader(vs.value());
-  glDeleteShader(fs.value());
-  GLint linked = GL_FALSE;
-  glGetProgramiv(program_, GL_LINK_STATUS, &linked);
-  if (linked != GL_TRUE) {
-    GLint length = 0;
-    glGetProgramiv(program_, GL_INFO_LOG_LENGTH, &length);
-    std::string log(size_t(std::max(length, 1)), '\0');
-    glGetProgramInfoLog(program_, GLsizei(log.size()), nullptr, log.data());
-    return make_error(std::string("GL reference: program does not link: ") + log.c_str());
-  }
+  Result<GLuint> program = link_program(kVertexShader, kFragmentShader);
+  if (!program) return program.error();
+  program_ = program.value();
   first_id_location_ = glGetUniformLocation(program_, "u_first_id");
   color_location_ = glGetUniformLocation(program_, "u_color");
 
@@ -224,6 +326,30 @@ Result<void> GlReference::init() {
   glDisable(GL_DITHER);
   glEnable(GL_FRAMEBUFFER_SRGB);  // linear u_color encoded to sRGB on write
   return gl_check("initial state");
+}
+
+Result<void> GlReference::init_textured() {
+  if (textured_program_ != 0) return {};
+  Result<GLuint> program = link_program(kTexturedVertexShader, kTexturedFragmentShader);
+  if (!program) return program.error();
+  textured_program_ = program.value();
+  textured_first_id_location_ = glGetUniformLocation(textured_program_, "u_first_id");
+  textured_color_location_ = glGetUniformLocation(textured_program_, "u_color");
+  glUseProgram(textured_program_);
+  glUniform1i(glGetUniformLocation(textured_program_, "u_texture"), 0);  // texture unit 0
+  glUseProgram(0);
+
+  glGenVertexArrays(1, &textured_vao_);
+  glGenBuffers(1, &uv_vbo_);
+  glBindVertexArray(textured_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, sizeof(glm::vec4), nullptr);
+  glBindBuffer(GL_ARRAY_BUFFER, uv_vbo_);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, sizeof(glm::vec2), nullptr);
+  glBindVertexArray(0);
+  return gl_check("setting up the textured program");
 }
 
 void GlReference::release_targets() {
@@ -284,8 +410,36 @@ Result<void> GlReference::resize_targets(int width, int height) {
 
 Result<GlImage> GlReference::render(int width, int height, const std::vector<GlBatch>& batches,
                                     bool with_color, glm::vec4 background) {
+  return render(width, height, batches, std::vector<GlTexture>{}, with_color, background);
+}
+
+Result<GlImage> GlReference::render(int width, int height, const std::vector<GlBatch>& batches,
+                                    const std::vector<GlTexture>& textures, bool with_color,
+                                    glm::vec4 background) {
+  bool any_textured = false;
+  for (size_t i = 0; i < batches.size(); ++i) {
+    const GlBatch& b = batches[i];
+    if (b.texture < 0) continue;
+    const std::string name = "GL reference: batch " + std::to_string(i);
+    if (size_t(b.texture) >= textures.size())
+      return make_error(name + ": texture " + std::to_string(b.texture) + " of " +
+                        std::to_string(textures.size()));
+    if (b.uv.size() != b.clip.size())
+      return make_error(name + ": " + std::to_string(b.uv.size()) + " uvs for " +
+                        std::to_string(b.clip.size()) + " vertices");
+    if (b.sampler.max_anisotropy > 1)
+      return make_error(name + ": anisotropic filtering is not supported");
+    any_textured = true;
+  }
+  for (size_t t = 0; t < textures.size(); ++t) {
+    if (Result<void> r = check_texture(textures[t], t); !r) return r.error();
+  }
+
   if (Result<void> r = egl_->make_current(); !r) return r.error();
   if (Result<void> r = resize_targets(width, height); !r) return r.error();
+  if (any_textured) {
+    if (Result<void> r = init_textured(); !r) return r.error();
+  }
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
   const GLenum draw_buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1,
                                  with_color ? GLenum(GL_COLOR_ATTACHMENT2) : GLenum(GL_NONE)};
@@ -317,16 +471,79 @@ Result<GlImage> GlReference::render(int width, int height, const std::vector<GlB
                     GLsizeiptr(n * sizeof(glm::vec4)), b.clip.data());
     offset += n;
   }
-  glUseProgram(program_);
+  // uvs at the same vertex offsets (the ranges of untextured batches are
+  // left undefined: their program does not read them).
+  if (any_textured) {
+    glBindBuffer(GL_ARRAY_BUFFER, uv_vbo_);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(total * sizeof(glm::vec2)), nullptr, GL_STREAM_DRAW);
+    offset = 0;
+    for (const GlBatch& b : batches) {
+      const size_t n = b.clip.size() / 3 * 3;
+      if (n == 0) continue;
+      if (b.texture >= 0) {
+        glBufferSubData(GL_ARRAY_BUFFER, GLintptr(offset * sizeof(glm::vec2)),
+                        GLsizeiptr(n * sizeof(glm::vec2)), b.uv.data());
+      }
+      offset += n;
+    }
+    glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+  }
+
+  // Textures, level 0 first row first (so v = 0 is the top edge of the
+  // image, as in catmull), rows tightly packed.
+  TextureObjects texture_objects;
+  if (any_textured && !textures.empty()) {
+    texture_objects.names.resize(textures.size());
+    glGenTextures(GLsizei(textures.size()), texture_objects.names.data());
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glActiveTexture(GL_TEXTURE0);
+    for (size_t t = 0; t < textures.size(); ++t) {
+      const GlTexture& tex = textures[t];
+      const GLint internal_format = tex.space == ColorSpace::kSrgb ? GL_SRGB8_ALPHA8 : GL_RGBA8;
+      glBindTexture(GL_TEXTURE_2D, texture_objects.names[t]);
+      int w = tex.width, h = tex.height;
+      for (size_t l = 0; l < tex.levels.size(); ++l) {
+        glTexImage2D(GL_TEXTURE_2D, GLint(l), internal_format, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                     tex.levels[l].data());
+        w = std::max(1, w / 2);
+        h = std::max(1, h / 2);
+      }
+      if (tex.levels.size() == 1) {
+        glGenerateMipmap(GL_TEXTURE_2D);
+      } else {
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, GLint(tex.levels.size() - 1));
+      }
+    }
+    if (Result<void> r = gl_check("uploading textures"); !r) return r.error();
+  }
+
   offset = 0;
   for (const GlBatch& b : batches) {
     const size_t n = b.clip.size() / 3 * 3;
     if (n == 0) continue;
-    glUniform1ui(first_id_location_, b.first_id);
-    glUniform4f(color_location_, b.color.r, b.color.g, b.color.b, b.color.a);
+    if (b.texture >= 0) {
+      glUseProgram(textured_program_);
+      glBindVertexArray(textured_vao_);
+      glUniform1ui(textured_first_id_location_, b.first_id);
+      glUniform4f(textured_color_location_, b.color.r, b.color.g, b.color.b, b.color.a);
+      // The sampler state lives in the texture object; set per draw, since
+      // batches may share a texture with different samplers.
+      glBindTexture(GL_TEXTURE_2D, texture_objects.names[size_t(b.texture)]);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, gl_min_filter(b.sampler.filter));
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, gl_mag_filter(b.sampler.filter));
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, gl_wrap(b.sampler.wrap_u));
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, gl_wrap(b.sampler.wrap_v));
+    } else {
+      glUseProgram(program_);
+      glBindVertexArray(vao_);
+      glUniform1ui(first_id_location_, b.first_id);
+      glUniform4f(color_location_, b.color.r, b.color.g, b.color.b, b.color.a);
+    }
     glDrawArrays(GL_TRIANGLES, GLint(offset), GLsizei(n));
     offset += n;
   }
+  glBindVertexArray(vao_);
+  glBindTexture(GL_TEXTURE_2D, 0);
   if (Result<void> r = gl_check("drawing"); !r) return r.error();
 
   // Framebuffer row 0 is image row 0 (y negated in the vertex shader): read

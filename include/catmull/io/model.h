@@ -1,7 +1,7 @@
 // catmull/io/model.h: the model importer (library catmull_io; the core never
 // uses it). Reads what assimp reads (glTF 2.0 .gltf/.glb, glTF 1.0, OBJ+MTL,
 // PLY, STL, FBX, DAE, 3DS, OFF, ...) into a Scene: node transforms applied,
-// materials, textures decoded once, and the file's perspective cameras.
+// materials, textures decoded once, and the file's cameras.
 #pragma once
 
 #include <string>
@@ -35,7 +35,8 @@ struct ImportResult {
 // Vertex colours (set 0) are linear: float sources as they are, integer PLY
 // colours and OBJ colours sRGB-decoded. Meshes without normals keep none (the
 // renderer's flat normals apply); zero or non-finite normals are replaced by
-// the geometric normal of the faces around the vertex, with a warning.
+// the geometric normal of the faces around the vertex, with a warning
+// (except in STL, where zero facet normals are common and mean "compute").
 //
 // Materials: glTF metallic-roughness (pbr = true) with every texture slot,
 // scale/strength, alpha mode and cutoff, double-sidedness and the sampler's
@@ -45,9 +46,11 @@ struct ImportResult {
 // Texture, data slots a linear one. Materials assimp invents (files without
 // materials) leave base_color unset.
 //
-// Cameras: glTF perspective cameras, from their node's global transform
-// (looking down local -Z, +Y up); an absent zfar is +infinity. Orthographic
-// cameras are skipped with a warning.
+// Cameras (Scene::cameras, file order; Scene::camera is left unset): from
+// their node's global transform; glTF cameras look down local -Z, +Y up.
+// glTF perspective: yfov, znear, zfar (absent: +infinity); orthographic:
+// ortho_height = 2 ymag. A camera camera_problem() refuses is skipped with a
+// warning.
 //
 // Errors (message names the file): assimp cannot import it (its reason), or
 // nothing drawable is left ("no triangles to render"). Warnings: triangles
@@ -56,8 +59,9 @@ struct ImportResult {
 // textures and material libraries (the material colour is used), repeated or
 // too deep nodes, and what assimp itself reports having dropped.
 //
-// Imports are serialised process-wide (assimp's logger, through which its
-// warnings are collected, is global).
+// Thread-safe. Imports are serialised process-wide while assimp reads and
+// post-processes (its logger, through which its warnings are collected, is
+// global); textures are decoded and the scene flattened outside that lock.
 Result<ImportResult> load_model(const std::string& path, const ImportOptions& options = {});
 
 }  // namespace catmull::io
