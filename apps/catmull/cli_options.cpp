@@ -155,9 +155,9 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
   render->add_flag("--no-background", no_background,
                    "transparent background: alpha exactly 0 where nothing was drawn");
   render->add_flag("--strict", out.strict, "treat every import warning as an error");
-  add_enum(*render, "--cull", o.cull,
+  auto* cull_option = add_enum(*render, "--cull", o.cull,
            {{"none", CullMode::kNone}, {"back", CullMode::kBack}, {"front", CullMode::kFront}},
-           "none (default), back or front");
+           "none (default; single-sided glTF materials still cull back faces), back or front; given, it applies to every mesh");
   render->add_option("--background", background, "R,G,B[,A], linear 0..1 (default 0.05,0.05,0.05,1)");
   render->add_option("--threads", o.threads, "worker threads (default 0: all cores)")
       ->check(CLI::Range(0, 1024));
@@ -252,6 +252,8 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
     }
     if (filter) o.texture_filter = filter;
     out.shading_given = shading_option->count() > 0;
+    // An explicit --cull is the whole rule, also for single-sided glTF materials.
+    if (cull_option->count() > 0) o.cull_single_sided = false;
     if (depth_func) o.depth_func = depth_func;
     o.depth_write = !no_depth_write;
     const std::map<std::string, Aov> aov_names = {{"depth", kAovDepth}, {"id", kAovId},

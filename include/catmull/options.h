@@ -81,6 +81,10 @@ struct RenderOptions {
   Interpolation interpolation = Interpolation::kPerspective;
   Shading shading = Shading::kBlinn;
   CullMode cull = CullMode::kNone;
+  // glTF semantics: meshes whose material is PBR and not double-sided get
+  // back-face culling when `cull` is kNone (the CLI turns this off when
+  // --cull is given).
+  bool cull_single_sided = true;
   bool clip_far = true;             // false: no far plane (as with far = infinity)
   glm::vec4 background{0.05f, 0.05f, 0.05f, 1.0f};  // linear RGBA
   // Positions are clip coordinates with w = 1: no camera, z is OpenGL NDC,

@@ -350,6 +350,9 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
     sp.ndc_reversed = ndc_reversed;
     sp.interpolation = options.interpolation;
     sp.cull = options.cull;
+    if (options.cull_single_sided && options.cull == CullMode::kNone && mesh.material.pbr &&
+        !mesh.material.double_sided)
+      sp.cull = CullMode::kBack;
     sp.offset = mesh.polygon_offset;
     const bool has_normals = !mesh.normals.empty();
 

@@ -457,6 +457,7 @@ class ModelPeerTest : public ::testing::Test {
     options.depth_mode = DepthMode::kStandard;  // GL's LESS test on the same window depths
     options.shading = Shading::kUnlit;
     options.aovs = kAovDepth | kAovId;
+    options.cull_single_sided = false;  // GL draws every face: compare the same triangles
     Framebuffer fb;
     Result<RenderStats> stats = renderer_.render(scene, camera, options, fb);
     ASSERT_TRUE(stats.ok()) << name << ": " << stats.error().message;
@@ -514,6 +515,7 @@ class ModelPeerTest : public ::testing::Test {
         options.shading = Shading::kUnlit;
         options.texture_filter = filter;
         options.aovs = kAovId;
+        options.cull_single_sided = false;
         return renderer_.render(scene, camera, options, fb);
       };
 
