@@ -11,6 +11,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(CATMULL_BUILD_TESTS "Build the test suite" ON)
+option(CATMULL_BUILD_BENCH "Build the benchmarks (bench/, not part of ctest)" ON)
 option(CATMULL_WERROR "Treat warnings as errors" OFF)
 set(CATMULL_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined")
 
@@ -99,6 +100,10 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/catmullConfigVersio
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/catmullConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/catmullConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/catmull)
+
+if(CATMULL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(CATMULL_BUILD_TESTS)
   enable_testing()

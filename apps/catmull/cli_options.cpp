@@ -134,9 +134,10 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
   auto* shading_option = add_enum(*render, "--shading", o.shading,
            {{"unlit", Shading::kUnlit}, {"flat", Shading::kFlat}, {"gouraud", Shading::kGouraud},
             {"phong", Shading::kPhong}, {"blinn", Shading::kBlinn}, {"normal", Shading::kNormal},
-            {"depth", Shading::kDepth}, {"pbr", Shading::kPbr}},
-           "unlit|flat|gouraud|phong|blinn|normal|depth|pbr (default: pbr for models with "
-           "materials, else blinn)");
+            {"depth", Shading::kDepth}, {"pbr", Shading::kPbr},
+            {"none", Shading::kNone}},
+           "unlit|flat|gouraud|phong|blinn|normal|depth|pbr|none (default: pbr for models "
+           "with materials, else blinn; none: depth and AOVs only, no colour)");
   std::vector<std::string> light_specs;
   bool no_background = false;
   std::optional<TextureFilter> filter;

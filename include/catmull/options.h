@@ -40,6 +40,7 @@ enum class Shading {
   kNormal,   // world normal as colour, n * 0.5 + 0.5 (not sRGB-encoded)
   kDepth,    // inverse eye depth as grey over the covered range: near white, far black
   kPbr,      // glTF metallic-roughness BRDF under RenderOptions::lights plus ambient
+  kNone,     // visibility only: depth and AOVs, no colour shading (colour keeps the background)
 };
 
 // A directional light for kPbr. Camera-relative, as a viewer's light kit:

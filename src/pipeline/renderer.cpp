@@ -179,7 +179,8 @@ inline void process_fragment(const FrameContext& fc, const SetupTriangle& t, int
   const MaterialBinding& mat = fc.materials[t.mesh];
   glm::vec4 base(var[kVarColor], var[kVarColor + 1], var[kVarColor + 2], var[kVarColor + 3]);
   UvFrame uv;
-  if (mat.needs_uv_derivatives) {
+  const bool shade = fc.options->shading != Shading::kNone;
+  if (mat.needs_uv_derivatives && (shade || mat.alpha_mask)) {
     uv = uv_frame(fc, t, x, y, glm::vec2(var[kVarUv], var[kVarUv + 1]));
     if (mat.base_color) base *= mat.base_color.sample(uv.uv, uv.dx, uv.dy);
   }
@@ -210,6 +211,7 @@ inline void process_fragment(const FrameContext& fc, const SetupTriangle& t, int
     fb.normal[3 * p + 1] = n.y;
     fb.normal[3 * p + 2] = n.z;
   }
+  if (!shade) return;  // visibility only: the colour target keeps the background
   uint8_t* out = fb.color.data() + 4 * p;
   if (fc.options->shading == Shading::kPbr) {
     const glm::vec3 c = shade_material_pbr(mat, var, base, uv, t.back_facing, fc.lighting);

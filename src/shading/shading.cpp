@@ -100,6 +100,7 @@ void shade_fragment(Shading mode, const float* var, const glm::vec4& base, bool 
     }
     case Shading::kDepth:  // written by a pass over the depth AOV after rasterization
     case Shading::kPbr:    // shade_material_pbr (material.h)
+    case Shading::kNone:   // never shaded
       rgb = glm::vec3(0.0f);
       break;
   }

@@ -1,0 +1,85 @@
+// The OpenGL peer of the benchmark: OpenGL 3.3 core on Mesa's llvmpipe
+// through EGL surfaceless, drawing a catmull Scene into an FBO (SRGB8_ALPHA8
+// colour with GL_FRAMEBUFFER_SRGB, DEPTH_COMPONENT32F, depth test LESS, no
+// culling), set up as /work/shared/llvmpipe-notes.md says: clip y negated in
+// the vertex shader and the front face GL_CW, so that image row 0 is
+// framebuffer row 0 and front faces are conventions.md's.
+//
+// Shading (conventions.md): kBlinn is the headlight Blinn-Phong, per
+// fragment, c = base * (0.1 + max(N.L, 0)) + 0.3 * max(N.H, 0)^32 (specular
+// only where N.L > 0), L = normalize(eye - target), V = normalize(eye - P),
+// N interpolated, normalised and flipped on back faces; kUnlit is the base
+// colour. Base colour: vertex colour, else the material's, else 0.75 grey;
+// meshes without normals get face normals (their vertices are expanded).
+//
+// LP_NUM_THREADS is read by llvmpipe when the context is created: set it
+// before GlPeer::create().
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "catmull/catmull.h"
+
+namespace catmull::bench {
+
+class GlPeer {
+ public:
+  // Creates the EGL display and context and the two programs, and makes the
+  // context current on the calling thread. An Error names what failed.
+  static Result<std::unique_ptr<GlPeer>> create();
+  ~GlPeer();
+  GlPeer(const GlPeer&) = delete;
+  GlPeer& operator=(const GlPeer&) = delete;
+
+  const std::string& renderer() const { return renderer_; }
+
+  // Uploads `scene` once (vertex and index buffers, replacing the previous
+  // scene's) and sizes the FBO. Not timed by the benchmark.
+  Result<void> upload(const Scene& scene, const Camera& camera, int width, int height);
+
+  // One frame of the uploaded scene: clear (colour to linear `background`,
+  // depth to 1), one draw per mesh (with its polygon offset), glFinish. This
+  // is what the benchmark times; nothing is read back.
+  Result<void> draw(Shading shading, glm::vec4 background = glm::vec4(0.05f, 0.05f, 0.05f, 1.0f));
+
+  // The colour target as RGBA8 sRGB, row 0 the top image row (for checks;
+  // never timed).
+  Result<std::vector<uint8_t>> read_color();
+
+ private:
+  struct Egl;
+  struct DrawRange {
+    size_t first_index = 0;
+    size_t index_count = 0;
+    PolygonOffset offset;
+  };
+
+  GlPeer() = default;
+  Result<void> init();
+  void release_scene();
+  void release_targets();
+
+  std::unique_ptr<Egl> egl_;
+  std::string renderer_;
+  unsigned blinn_program_ = 0;
+  unsigned unlit_program_ = 0;
+  int blinn_clip_location_ = -1;
+  int blinn_eye_location_ = -1;
+  int blinn_light_location_ = -1;
+  int unlit_clip_location_ = -1;
+  unsigned vao_ = 0;
+  unsigned vbo_ = 0;
+  unsigned ibo_ = 0;
+  unsigned fbo_ = 0;
+  unsigned color_tex_ = 0;
+  unsigned depth_rb_ = 0;
+  int width_ = 0;
+  int height_ = 0;
+  std::vector<DrawRange> ranges_;
+  glm::mat4 clip_from_world_{1.0f};
+  glm::vec3 eye_{0.0f};
+  glm::vec3 light_dir_{0.0f, 0.0f, 1.0f};
+};
+
+}  // namespace catmull::bench
