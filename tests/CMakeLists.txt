@@ -5,7 +5,8 @@ include(GoogleTest)
 
 add_library(catmull_test_support STATIC
   support/test_scenes.cpp
-  support/npy_read.cpp)
+  support/npy_read.cpp
+  support/cli_run.cpp)
 target_include_directories(catmull_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(catmull_test_support PUBLIC catmull catmull_io GTest::gtest catmull_flags)
 

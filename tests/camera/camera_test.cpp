@@ -23,6 +23,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "catmull/catmull.h"
+#include "support/cli_run.h"
 #include "support/npy_read.h"
 
 namespace catmull {
@@ -734,38 +735,20 @@ TEST(CameraSidecar, RoundTripsAndUnprojectsDepth) {
 
 // ---- the command line -------------------------------------------------------------
 
+using test::RunResult;
+
 class CameraCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("catmull_camera_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
 
-  struct RunResult {
-    int exit_code = -1;
-    std::string out;
-  };
-  RunResult run(const std::string& args) {
-    const std::string cmd = std::string(CATMULL_CLI_PATH) + " " + args + " 2>&1";
-    RunResult r;
-    std::FILE* p = ::popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf;
-    size_t n;
-    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int status = ::pclose(p);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+  catmull::test::RunResult run(const std::string& args) {
+    return catmull::test::run_shell(std::string(CATMULL_CLI_PATH) + " " + args);
   }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string path(const std::string& name) const { return scratch_.file(name); }
   std::string read(const std::string& name) const {
     std::ifstream f(path(name), std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(f), {});
   }
-  fs::path dir_;
+  catmull::test::ScratchDir scratch_{"catmull_camera"};
 };
 
 std::string ply_of(const Mesh& mesh) {

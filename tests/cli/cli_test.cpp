@@ -13,42 +13,22 @@
 #include <fstream>
 #include <string>
 
+#include "support/cli_run.h"
 #include "support/npy_read.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;  // stdout and stderr together
-};
+using catmull::test::RunResult;
 
 class CliTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("catmull_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   RunResult run(const std::string& args) {
-    const std::string cmd = std::string(CATMULL_CLI_PATH) + " " + args + " 2>&1";
-    RunResult r;
-    std::FILE* p = ::popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf;
-    size_t n;
-    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int status = ::pclose(p);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+    return catmull::test::run_shell(std::string(CATMULL_CLI_PATH) + " " + args);
   }
 
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string path(const std::string& name) const { return scratch_.file(name); }
 
   void write(const std::string& name, const std::string& bytes) {
     std::ofstream(path(name), std::ios::binary) << bytes;
@@ -56,14 +36,14 @@ class CliTest : public ::testing::Test {
 
   // Nothing but the inputs the test wrote is left in the directory.
   void expect_no_outputs(const std::vector<std::string>& inputs = {}) {
-    for (const auto& e : fs::directory_iterator(dir_)) {
+    for (const auto& e : fs::directory_iterator(scratch_.path())) {
       const std::string name = e.path().filename().string();
       EXPECT_NE(std::find(inputs.begin(), inputs.end(), name), inputs.end())
           << "left behind: " << name;
     }
   }
 
-  fs::path dir_;
+  catmull::test::ScratchDir scratch_{"catmull_cli"};
 };
 
 const char* kTrianglePly =

@@ -23,6 +23,7 @@
 #include <stb/stb_image.h>
 
 #include "support/exr_read.h"
+#include "support/cli_run.h"
 #include "support/npy_read.h"
 #include "views.h"
 
@@ -30,38 +31,16 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;  // stdout and stderr together
-};
+using catmull::test::RunResult;
 
 class ViewsTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("catmull_views_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
   // Runs `command` through the shell, stdout and stderr together.
-  static RunResult shell(const std::string& command) {
-    RunResult r;
-    std::FILE* p = ::popen((command + " 2>&1").c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf;
-    size_t n;
-    while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int status = ::pclose(p);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-  }
+  static RunResult shell(const std::string& command) { return catmull::test::run_shell(command); }
 
   RunResult run(const std::string& args) { return shell(std::string(CATMULL_CLI_PATH) + " " + args); }
 
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string path(const std::string& name) const { return scratch_.file(name); }
 
   void write(const std::string& name, const std::string& bytes) {
     std::ofstream(path(name), std::ios::binary) << bytes;
@@ -75,12 +54,12 @@ class ViewsTest : public ::testing::Test {
   // The names in the directory, sorted.
   std::vector<std::string> files() const {
     std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(scratch_.path())) names.push_back(e.path().filename().string());
     std::sort(names.begin(), names.end());
     return names;
   }
 
-  fs::path dir_;
+  catmull::test::ScratchDir scratch_{"catmull_views"};
 };
 
 const char* kTrianglePly =
@@ -148,7 +127,7 @@ TEST_F(ViewsTest, TurntableViewZeroIsThePlainRenderAndViewIIsItsAzimuth) {
 
 TEST_F(ViewsTest, TurntableDefaultOutputIsNumbered) {
   const std::string cli = CATMULL_CLI_PATH;
-  const RunResult r = shell("cd " + dir_.string() + " && " + cli + " render " + kSmall + "--turntable 2");
+  const RunResult r = shell("cd " + scratch_.path().string() + " && " + cli + " render " + kSmall + "--turntable 2");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_EQ(files(), (std::vector<std::string>{"render_0000.png", "render_0001.png"}));
 }
