@@ -101,6 +101,14 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/catmullConfigVersio
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/catmullConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/catmullConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/catmull)
 
+# ---- EGL/GL helpers shared by tests/peer and bench (the llvmpipe peer) -----------
+if(CATMULL_BUILD_BENCH OR CATMULL_BUILD_TESTS)
+  find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+  add_library(catmull_gl_peer STATIC tools/gl_peer/gl_context.cpp)
+  target_include_directories(catmull_gl_peer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tools)
+  target_link_libraries(catmull_gl_peer PUBLIC catmull OpenGL::OpenGL OpenGL::EGL PRIVATE catmull_flags)
+endif()
+
 if(CATMULL_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

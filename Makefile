@@ -5,7 +5,7 @@ ASAN_BUILD ?= build-asan
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps build demo test test-asan bench clean
+.PHONY: all deps build demo test test-asan bench bench-peer clean
 
 all: build
 
@@ -34,5 +34,15 @@ test-asan: deps
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -LE "peer|slow"
 
+# catmull against OpenGL on Mesa's llvmpipe, same scenes, camera and shading
+# (docs/PERFORMANCE.md). Its own build folder, without the tests; extra
+# flags for the program in BENCH_ARGS (e.g. BENCH_ARGS="--scenes engine").
+BENCH_BUILD ?= build-bench
+BENCH_ARGS ?=
+bench-peer: deps
+	cmake -S . -B $(BENCH_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DCATMULL_BUILD_TESTS=OFF $(CMAKE_FLAGS)
+	cmake --build $(BENCH_BUILD) -j $(JOBS) --target catmull_peer_bench
+	./$(BENCH_BUILD)/bench/catmull_peer_bench $(BENCH_ARGS)
+
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(BENCH_BUILD)

@@ -1,7 +1,6 @@
 # Benchmarks (docs/PERFORMANCE.md). Programs only: nothing here is a test,
 # nothing is added to ctest.
 find_package(benchmark REQUIRED)
-find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 
 add_library(catmull_bench_scenes STATIC scenes.cpp)
 target_include_directories(catmull_bench_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -13,4 +12,4 @@ target_link_libraries(catmull_render_bench PRIVATE catmull_bench_scenes benchmar
 
 # catmull against OpenGL on Mesa's llvmpipe (`make bench-peer`).
 add_executable(catmull_peer_bench peer_bench.cpp gl_peer.cpp)
-target_link_libraries(catmull_peer_bench PRIVATE catmull_bench_scenes OpenGL::OpenGL OpenGL::EGL catmull_flags)
+target_link_libraries(catmull_peer_bench PRIVATE catmull_bench_scenes catmull_gl_peer catmull_flags)

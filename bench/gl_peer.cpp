@@ -5,14 +5,20 @@
 #include <string_view>
 #include <vector>
 
-#include <EGL/egl.h>
-#include <EGL/eglext.h>
-#define GL_GLEXT_PROTOTYPES 1
-#include <GL/glcorearb.h>
+#include "gl_peer/gl_context.h"
 
 namespace catmull::bench {
 
 namespace {
+
+using gl::compile_shader;
+using gl::egl_error_text;
+using gl::gl_check;
+using gl::link_program;
+using gl::gl_wrap;
+using gl::gl_min_filter;
+using gl::gl_mag_filter;
+using gl::has_extension;
 
 // World position, normal and base colour per vertex; the clip transform is
 // done here, per vertex, as catmull's vertex stage does it per frame.
@@ -20,16 +26,19 @@ constexpr const char* kBlinnVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec4 a_color;
+layout(location = 3) in vec2 a_uv;
 uniform mat4 u_clip_from_world;
 out vec3 v_position;
 out vec3 v_normal;
 out vec3 v_color;
+out vec2 v_uv;
 void main() {
   vec4 c = u_clip_from_world * vec4(a_position, 1.0);
   gl_Position = vec4(c.x, -c.y, c.z, c.w);
   v_position = a_position;
   v_normal = a_normal;
   v_color = a_color.rgb;
+  v_uv = a_uv;
 }
 )";
 
@@ -39,11 +48,15 @@ void main() {
 constexpr const char* kBlinnFragmentShader = R"(#version 330 core
 uniform vec3 u_eye;
 uniform vec3 u_light_dir;
+uniform bool u_textured;
+uniform sampler2D u_texture;
 in vec3 v_position;
 in vec3 v_normal;
 in vec3 v_color;
+in vec2 v_uv;
 layout(location = 0) out vec4 o_color;
 void main() {
+  vec3 base = u_textured ? v_color * texture(u_texture, v_uv).rgb : v_color;
   float nl = length(v_normal);
   vec3 n = nl > 0.0 ? v_normal / nl : vec3(0.0);
   if (!gl_FrontFacing) n = -n;
@@ -51,7 +64,7 @@ void main() {
   float vl = length(v);
   v = vl > 0.0 ? v / vl : u_light_dir;
   float ndotl = dot(n, u_light_dir);
-  vec3 c = v_color * (0.1 + max(ndotl, 0.0));
+  vec3 c = base * (0.1 + max(ndotl, 0.0));
   if (ndotl > 0.0) {
     vec3 h = u_light_dir + v;
     float hl = length(h);
@@ -65,94 +78,48 @@ void main() {
 constexpr const char* kUnlitVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 a_position;
 layout(location = 2) in vec4 a_color;
+layout(location = 3) in vec2 a_uv;
 uniform mat4 u_clip_from_world;
 out vec3 v_color;
+out vec2 v_uv;
 void main() {
   vec4 c = u_clip_from_world * vec4(a_position, 1.0);
   gl_Position = vec4(c.x, -c.y, c.z, c.w);
   v_color = a_color.rgb;
+  v_uv = a_uv;
 }
 )";
 
 constexpr const char* kUnlitFragmentShader = R"(#version 330 core
+uniform bool u_textured;
+uniform sampler2D u_texture;
 in vec3 v_color;
+in vec2 v_uv;
 layout(location = 0) out vec4 o_color;
-void main() { o_color = vec4(clamp(v_color, 0.0, 1.0), 1.0); }
+void main() {
+  vec3 base = u_textured ? v_color * texture(u_texture, v_uv).rgb : v_color;
+  o_color = vec4(clamp(base, 0.0, 1.0), 1.0);
+}
 )";
 
 struct Vertex {
   glm::vec3 position;
   glm::vec3 normal;
   glm::vec4 color;
+  glm::vec2 uv;
 };
 
-std::string egl_error_text(const char* what) {
-  char code[32];
-  std::snprintf(code, sizeof code, "0x%04x", unsigned(eglGetError()));
-  return std::string("GL peer: ") + what + " failed (EGL error " + code + ")";
+
+// The base colour texture of a mesh, or nullptr. A mesh without uvs samples
+// it at uv (0, 0), in catmull and here.
+const Texture* base_texture(const Mesh& mesh, const Scene& scene) {
+  const TextureRef& ref = mesh.material.base_color_texture;
+  if (!ref.valid() || size_t(ref.texture) >= scene.textures.size()) return nullptr;
+  return scene.textures[size_t(ref.texture)].get();
 }
 
-Result<void> gl_check(const char* what) {
-  const GLenum first = glGetError();
-  if (first == GL_NO_ERROR) return {};
-  while (glGetError() != GL_NO_ERROR) {
-  }
-  char code[32];
-  std::snprintf(code, sizeof code, "0x%04x", unsigned(first));
-  return make_error(std::string("GL peer: ") + what + ": GL error " + code);
-}
 
-bool has_extension(const char* list, std::string_view name) {
-  if (list == nullptr) return false;
-  std::string_view rest(list);
-  while (!rest.empty()) {
-    const size_t end = rest.find(' ');
-    if (rest.substr(0, end) == name) return true;
-    if (end == std::string_view::npos) break;
-    rest.remove_prefix(end + 1);
-  }
-  return false;
-}
-
-Result<GLuint> compile_shader(GLenum type, const char* source) {
-  const GLuint shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
-  GLint ok = GL_FALSE;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (ok != GL_TRUE) {
-    GLint length = 0;
-    glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
-    std::string log(size_t(std::max(length, 1)), '\0');
-    glGetShaderInfoLog(shader, GLsizei(log.size()), nullptr, log.data());
-    glDeleteShader(shader);
-    return make_error(std::string("GL peer: shader does not compile: ") + log.c_str());
-  }
-  return shader;
-}
-
-Result<GLuint> link_program(const char* vertex_source, const char* fragment_source) {
-  Result<GLuint> vs = compile_shader(GL_VERTEX_SHADER, vertex_source);
-  if (!vs) return vs.error();
-  Result<GLuint> fs = compile_shader(GL_FRAGMENT_SHADER, fragment_source);
-  if (!fs) {
-    glDeleteShader(vs.value());
-    return fs.error();
-  }
-  const GLuint program = glCreateProgram();
-  glAttachShader(program, vs.value());
-  glAttachShader(program, fs.value());
-  glLinkProgram(program);
-  glDeleteShader(vs.value());
-  glDeleteShader(fs.value());
-  GLint linked = GL_FALSE;
-  glGetProgramiv(program, GL_LINK_STATUS, &linked);
-  if (linked != GL_TRUE) {
-    glDeleteProgram(program);
-    return make_error("GL peer: program does not link");
-  }
-  return program;
-}
+glm::vec2 uv_of(const Mesh& mesh, uint32_t i) { return mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[i]; }
 
 glm::vec4 base_color(const Mesh& mesh, uint32_t i) {
   if (!mesh.colors.empty()) return mesh.colors[i];
@@ -162,52 +129,6 @@ glm::vec4 base_color(const Mesh& mesh, uint32_t i) {
 
 }  // namespace
 
-struct GlPeer::Egl {
-  EGLDisplay display = EGL_NO_DISPLAY;
-  EGLContext context = EGL_NO_CONTEXT;
-
-  Egl() = default;
-  Egl(const Egl&) = delete;
-  Egl& operator=(const Egl&) = delete;
-  ~Egl() {
-    if (display == EGL_NO_DISPLAY) return;
-    eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-    if (context != EGL_NO_CONTEXT) eglDestroyContext(display, context);
-    eglTerminate(display);
-  }
-
-  Result<void> create() {
-    if (!has_extension(eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS), "EGL_MESA_platform_surfaceless"))
-      return make_error("GL peer: EGL has no EGL_MESA_platform_surfaceless (is Mesa's libEGL installed?)");
-    display = eglGetPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
-    if (display == EGL_NO_DISPLAY) return make_error(egl_error_text("eglGetPlatformDisplay"));
-    EGLint major = 0, minor = 0;
-    if (eglInitialize(display, &major, &minor) != EGL_TRUE) {
-      Error e = make_error(egl_error_text("eglInitialize"));
-      display = EGL_NO_DISPLAY;
-      return e;
-    }
-    const char* extensions = eglQueryString(display, EGL_EXTENSIONS);
-    if (!has_extension(extensions, "EGL_KHR_surfaceless_context"))
-      return make_error("GL peer: EGL display has no EGL_KHR_surfaceless_context");
-    if (eglBindAPI(EGL_OPENGL_API) != EGL_TRUE) return make_error(egl_error_text("eglBindAPI"));
-    EGLConfig config = EGL_NO_CONFIG_KHR;
-    if (!has_extension(extensions, "EGL_KHR_no_config_context")) {
-      const EGLint wanted[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
-      EGLint count = 0;
-      if (eglChooseConfig(display, wanted, &config, 1, &count) != EGL_TRUE || count < 1)
-        return make_error("GL peer: no EGL config with EGL_OPENGL_BIT");
-    }
-    const EGLint attributes[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
-                                 EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                                 EGL_NONE};
-    context = eglCreateContext(display, config, EGL_NO_CONTEXT, attributes);
-    if (context == EGL_NO_CONTEXT) return make_error(egl_error_text("eglCreateContext(3.3 core)"));
-    if (eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context) != EGL_TRUE)
-      return make_error(egl_error_text("eglMakeCurrent"));
-    return {};
-  }
-};
 
 Result<std::unique_ptr<GlPeer>> GlPeer::create() {
   std::unique_ptr<GlPeer> peer(new GlPeer());
@@ -225,7 +146,7 @@ GlPeer::~GlPeer() {
 }
 
 Result<void> GlPeer::init() {
-  egl_ = std::make_unique<Egl>();
+  egl_ = std::make_unique<gl::EglContext>();
   if (Result<void> r = egl_->create(); !r) return r;
   if (const GLubyte* name = glGetString(GL_RENDERER)) renderer_ = reinterpret_cast<const char*>(name);
   Result<GLuint> blinn = link_program(kBlinnVertexShader, kBlinnFragmentShader);
@@ -238,16 +159,16 @@ Result<void> GlPeer::init() {
   if (!unlit) return unlit.error();
   unlit_program_ = unlit.value();
   unlit_clip_location_ = glGetUniformLocation(unlit_program_, "u_clip_from_world");
+  blinn_textured_location_ = glGetUniformLocation(blinn_program_, "u_textured");
+  unlit_textured_location_ = glGetUniformLocation(unlit_program_, "u_textured");
+  for (GLuint program : {blinn_program_, unlit_program_}) {
+    glUseProgram(program);
+    glUniform1i(glGetUniformLocation(program, "u_texture"), 0);  // texture unit 0
+  }
+  glUseProgram(0);
   glGenVertexArrays(1, &vao_);
 
-  glFrontFace(GL_CW);  // y is negated in the vertex shader
-  glDisable(GL_CULL_FACE);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
-  glDepthMask(GL_TRUE);
-  glDisable(GL_BLEND);
-  glDisable(GL_DITHER);
-  glEnable(GL_FRAMEBUFFER_SRGB);
+  gl::apply_conventions_state();
   return gl_check("initial state");
 }
 
@@ -255,6 +176,8 @@ void GlPeer::release_scene() {
   if (vbo_ != 0) glDeleteBuffers(1, &vbo_);
   if (ibo_ != 0) glDeleteBuffers(1, &ibo_);
   vbo_ = ibo_ = 0;
+  if (!textures_.empty()) glDeleteTextures(GLsizei(textures_.size()), textures_.data());
+  textures_.clear();
   ranges_.clear();
 }
 
@@ -277,7 +200,7 @@ Result<void> GlPeer::upload(const Scene& scene, const Camera& camera, int width,
     const uint32_t base = uint32_t(vertices.size());
     if (!mesh.normals.empty()) {
       for (uint32_t i = 0; i < mesh.positions.size(); ++i)
-        vertices.push_back(Vertex{mesh.positions[i], mesh.normals[i], base_color(mesh, i)});
+        vertices.push_back(Vertex{mesh.positions[i], mesh.normals[i], base_color(mesh, i), uv_of(mesh, i)});
       for (uint32_t idx : mesh.indices) indices.push_back(base + idx);
     } else {
       // Face normals (counter-clockwise front), as catmull uses for meshes
@@ -290,11 +213,40 @@ Result<void> GlPeer::upload(const Scene& scene, const Camera& camera, int width,
         const glm::vec3 n = len > 0.0f ? cross / len : glm::vec3(0.0f);
         for (int k = 0; k < 3; ++k) {
           indices.push_back(uint32_t(vertices.size()));
-          vertices.push_back(Vertex{mesh.positions[idx[k]], n, base_color(mesh, idx[k])});
+          vertices.push_back(Vertex{mesh.positions[idx[k]], n, base_color(mesh, idx[k]), uv_of(mesh, idx[k])});
         }
       }
     }
     range.index_count = indices.size() - range.first_index;
+    if (const Texture* t = base_texture(mesh, scene)) {
+      // catmull's own mip chain, linear float, so that both sample the same
+      // texels (filtering and LOD selection are each renderer's own).
+      GLuint name = 0;
+      glGenTextures(1, &name);
+      glBindTexture(GL_TEXTURE_2D, name);
+      std::vector<glm::vec4> texels;
+      for (int level = 0; level < t->levels(); ++level) {
+        const int w = t->width(level), h = t->height(level);
+        texels.resize(size_t(w) * size_t(h));
+        for (int y = 0; y < h; ++y) {
+          for (int x = 0; x < w; ++x) texels[size_t(y) * size_t(w) + size_t(x)] = t->texel(level, x, y);
+        }
+        glTexImage2D(GL_TEXTURE_2D, level, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, texels.data());
+      }
+      const SamplerState& sampler = mesh.material.base_color_texture.sampler;
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, t->levels() - 1);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, gl_wrap(sampler.wrap_u));
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, gl_wrap(sampler.wrap_v));
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER,
+                      sampler.filter == TextureFilter::kNearest    ? GL_NEAREST
+                      : sampler.filter == TextureFilter::kBilinear ? GL_LINEAR
+                                                                   : GL_LINEAR_MIPMAP_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER,
+                      sampler.filter == TextureFilter::kNearest ? GL_NEAREST : GL_LINEAR);
+      glBindTexture(GL_TEXTURE_2D, 0);
+      range.texture = name;
+      textures_.push_back(name);
+    }
     ranges_.push_back(range);
   }
 
@@ -315,6 +267,9 @@ Result<void> GlPeer::upload(const Scene& scene, const Camera& camera, int width,
   glEnableVertexAttribArray(2);
   glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, sizeof(Vertex),
                         reinterpret_cast<const void*>(offsetof(Vertex, color)));
+  glEnableVertexAttribArray(3);
+  glVertexAttribPointer(3, 2, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                        reinterpret_cast<const void*>(offsetof(Vertex, uv)));
   if (Result<void> r = gl_check("uploading the scene"); !r) return r;
 
   // The same clip transform and headlight catmull uses (standard depth).
@@ -369,8 +324,12 @@ Result<void> GlPeer::draw(Shading shading, glm::vec4 background) {
     glUseProgram(unlit_program_);
     glUniformMatrix4fv(unlit_clip_location_, 1, GL_FALSE, &clip_from_world_[0][0]);
   }
+  const GLint textured_location = blinn ? blinn_textured_location_ : unlit_textured_location_;
+  glActiveTexture(GL_TEXTURE0);
   for (const DrawRange& range : ranges_) {
     if (range.index_count == 0) continue;
+    glUniform1i(textured_location, range.texture != 0 ? 1 : 0);
+    glBindTexture(GL_TEXTURE_2D, range.texture);
     const bool offset = range.offset.factor != 0.0f || range.offset.units != 0.0f;
     if (offset) {
       glEnable(GL_POLYGON_OFFSET_FILL);

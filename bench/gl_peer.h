@@ -9,7 +9,9 @@
 // fragment, c = base * (0.1 + max(N.L, 0)) + 0.3 * max(N.H, 0)^32 (specular
 // only where N.L > 0), L = normalize(eye - target), V = normalize(eye - P),
 // N interpolated, normalised and flipped on back faces; kUnlit is the base
-// colour. Base colour: vertex colour, else the material's, else 0.75 grey;
+// colour. Base colour: vertex colour, else the material's, else 0.75 grey,
+// times the material's base colour texture where it has one (catmull's mip
+// chain uploaded as RGBA32F, sampled with the material's wrap and filter);
 // meshes without normals get face normals (their vertices are expanded).
 //
 // LP_NUM_THREADS is read by llvmpipe when the context is created: set it
@@ -18,8 +20,13 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "catmull/catmull.h"
+
+namespace catmull::gl {
+class EglContext;  // tools/gl_peer/gl_context.h
+}  // namespace catmull::gl
 
 namespace catmull::bench {
 
@@ -48,11 +55,11 @@ class GlPeer {
   Result<std::vector<uint8_t>> read_color();
 
  private:
-  struct Egl;
   struct DrawRange {
     size_t first_index = 0;
     size_t index_count = 0;
     PolygonOffset offset;
+    unsigned texture = 0;  // base colour texture, 0: none
   };
 
   GlPeer() = default;
@@ -60,7 +67,7 @@ class GlPeer {
   void release_scene();
   void release_targets();
 
-  std::unique_ptr<Egl> egl_;
+  std::unique_ptr<gl::EglContext> egl_;
   std::string renderer_;
   unsigned blinn_program_ = 0;
   unsigned unlit_program_ = 0;
@@ -68,6 +75,8 @@ class GlPeer {
   int blinn_eye_location_ = -1;
   int blinn_light_location_ = -1;
   int unlit_clip_location_ = -1;
+  int blinn_textured_location_ = -1;
+  int unlit_textured_location_ = -1;
   unsigned vao_ = 0;
   unsigned vbo_ = 0;
   unsigned ibo_ = 0;
@@ -77,6 +86,7 @@ class GlPeer {
   int width_ = 0;
   int height_ = 0;
   std::vector<DrawRange> ranges_;
+  std::vector<unsigned> textures_;
   glm::mat4 clip_from_world_{1.0f};
   glm::vec3 eye_{0.0f};
   glm::vec3 light_dir_{0.0f, 0.0f, 1.0f};

@@ -1,0 +1,292 @@
+// catmull_peer_bench: catmull against OpenGL on Mesa's llvmpipe, the same
+// scenes at 1920x1080 with the same camera (standard depth, clip matrix from
+// catmull::clip_matrix) and the same shading (blinn: conventions.md's
+// headlight Blinn-Phong; unlit). Frames alternate between the two renderers
+// in one process: per timed frame, catmull (Renderer::render: clear +
+// render, on the calling thread with options.threads workers), then GL
+// (clear + draw + glFinish on the calling thread, llvmpipe with
+// LP_NUM_THREADS rasterizer threads). Vertex data is uploaded to GL once per
+// scene beforehand; nothing is read back while timing. Medians are printed.
+//
+// llvmpipe reads LP_NUM_THREADS when the context is created, so each thread
+// count runs in a child process forked before any EGL call (the parent
+// builds the scenes and never touches EGL).
+//
+// Usage: catmull_peer_bench [--scenes a,b] [--threads 1,2] [--shading blinn,unlit]
+//          [--frames N] [--warmup N] [--budget-s S] [--rasterizer edge|scanline]
+//          [--model PATH] [--check]
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "gl_peer.h"
+#include "scenes.h"
+
+namespace {
+
+using catmull::bench::BenchScene;
+using catmull::bench::GlPeer;
+
+struct Args {
+  std::vector<std::string> scenes = catmull::bench::scene_names();
+  std::vector<int> threads = {1, 2};
+  std::vector<catmull::Shading> shadings = {catmull::Shading::kBlinn, catmull::Shading::kUnlit};
+  int frames = 20;
+  int warmup = 3;
+  // Per case, the timed frames are cut (to no fewer than kMinFrames) so that
+  // frames x (catmull + GL), estimated from the warm-up, stays under this
+  // many seconds; 0: always `frames`.
+  double budget_s = 4.0;
+  catmull::Rasterizer rasterizer = catmull::Rasterizer::kEdge;
+  std::string model = catmull::bench::kDefaultModelPath;
+  bool check = false;
+};
+
+constexpr int kMinFrames = 5;
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (start <= s.size()) {
+    const size_t end = std::min(s.find(',', start), s.size());
+    if (end > start) out.push_back(s.substr(start, end - start));
+    start = end + 1;
+  }
+  return out;
+}
+
+const char* shading_name(catmull::Shading s) { return s == catmull::Shading::kBlinn ? "blinn" : "unlit"; }
+
+bool parse_int(const std::string& s, int& out) {
+  char* end = nullptr;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (end == s.c_str() || *end != '\0' || v < 0 || v > 100000) return false;
+  out = int(v);
+  return true;
+}
+
+int usage(const char* problem) {
+  std::fprintf(stderr,
+               "catmull_peer_bench: %s\n"
+               "usage: catmull_peer_bench [--scenes a,b] [--threads 1,2] [--shading blinn,unlit]\n"
+               "         [--frames N] [--warmup N] [--budget-s S (0: no cut)]\n"
+               "         [--rasterizer edge|scanline] [--model PATH] [--check]\n",
+               problem);
+  return 2;
+}
+
+// 0 on success, -1 after --help, else the exit status to return.
+int parse(int argc, char** argv, Args& a) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string flag = argv[i];
+    if (flag == "--check") {
+      a.check = true;
+      continue;
+    }
+    if (flag == "--help" || flag == "-h") {
+      usage("catmull against OpenGL on llvmpipe (docs/PERFORMANCE.md)");
+      return -1;
+    }
+    if (i + 1 >= argc) return usage(("missing value for " + flag).c_str());
+    const std::string value = argv[++i];
+    if (flag == "--scenes") {
+      a.scenes = split(value);
+      for (const std::string& s : a.scenes) {
+        const auto& known = catmull::bench::scene_names();
+        if (std::find(known.begin(), known.end(), s) == known.end())
+          return usage(("unknown scene " + s).c_str());
+      }
+    } else if (flag == "--threads") {
+      a.threads.clear();
+      for (const std::string& t : split(value)) {
+        int n = 0;
+        if (!parse_int(t, n) || n < 1) return usage("--threads takes counts >= 1");
+        a.threads.push_back(n);
+      }
+    } else if (flag == "--shading") {
+      a.shadings.clear();
+      for (const std::string& s : split(value)) {
+        if (s == "blinn") a.shadings.push_back(catmull::Shading::kBlinn);
+        else if (s == "unlit") a.shadings.push_back(catmull::Shading::kUnlit);
+        else return usage("--shading takes blinn and/or unlit");
+      }
+    } else if (flag == "--frames") {
+      if (!parse_int(value, a.frames) || a.frames < 1) return usage("--frames takes N >= 1");
+    } else if (flag == "--warmup") {
+      if (!parse_int(value, a.warmup)) return usage("--warmup takes N >= 0");
+    } else if (flag == "--budget-s") {
+      char* end = nullptr;
+      a.budget_s = std::strtod(value.c_str(), &end);
+      if (end == value.c_str() || *end != '\0' || !(a.budget_s >= 0.0)) return usage("--budget-s takes S >= 0");
+    } else if (flag == "--rasterizer") {
+      if (value == "edge") a.rasterizer = catmull::Rasterizer::kEdge;
+      else if (value == "scanline") a.rasterizer = catmull::Rasterizer::kScanline;
+      else return usage("--rasterizer takes edge or scanline");
+    } else if (flag == "--model") {
+      a.model = value;
+    } else {
+      return usage(("unknown flag " + flag).c_str());
+    }
+  }
+  if (a.scenes.empty() || a.threads.empty() || a.shadings.empty()) return usage("nothing to run");
+  return 0;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Pixels whose colour differs by more than 2 codes in some channel.
+size_t differing_pixels(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
+  size_t n = 0;
+  for (size_t i = 0; i + 3 < a.size() && i + 3 < b.size(); i += 4) {
+    for (int c = 0; c < 3; ++c) {
+      if (std::abs(int(a[i + c]) - int(b[i + c])) > 2) {
+        ++n;
+        break;
+      }
+    }
+  }
+  return n;
+}
+
+// One thread count, in the child process: LP_NUM_THREADS is already set.
+int run_thread_count(const Args& args, const std::vector<BenchScene>& scenes, int threads) {
+  catmull::Result<std::unique_ptr<GlPeer>> made = GlPeer::create();
+  if (!made) {
+    std::fprintf(stderr, "peer-bench: %s\n", made.error().message.c_str());
+    return 1;
+  }
+  GlPeer& gl = *made.value();
+  std::fprintf(stderr, "peer-bench: threads=%d GL_RENDERER=%s\n", threads, gl.renderer().c_str());
+  catmull::Renderer renderer;
+  catmull::Framebuffer fb;
+  for (const BenchScene& s : scenes) {
+    if (catmull::Result<void> r = gl.upload(s.scene, s.camera, catmull::bench::kBenchWidth,
+                                            catmull::bench::kBenchHeight);
+        !r) {
+      std::fprintf(stderr, "peer-bench: scene=%s: %s\n", s.name.c_str(), r.error().message.c_str());
+      return 1;
+    }
+    for (catmull::Shading shading : args.shadings) {
+      catmull::RenderOptions options;
+      options.width = catmull::bench::kBenchWidth;
+      options.height = catmull::bench::kBenchHeight;
+      options.rasterizer = args.rasterizer;
+      options.depth_mode = catmull::DepthMode::kStandard;  // as the GL peer: clip z in [-w, w], LESS
+      options.shading = shading;
+      options.cull_single_sided = false;  // GL draws with culling off
+      options.threads = threads;
+
+      // Both renderers, one frame each, catmull first; returns false on error.
+      std::vector<double> catmull_ms, gl_ms;
+      auto frame_pair = [&](bool keep) {
+        auto t0 = std::chrono::steady_clock::now();
+        catmull::Result<catmull::RenderStats> r = renderer.render(s.scene, s.camera, options, fb);
+        const double c = ms_since(t0);
+        if (!r) {
+          std::fprintf(stderr, "peer-bench: catmull: %s\n", r.error().message.c_str());
+          return false;
+        }
+        t0 = std::chrono::steady_clock::now();
+        catmull::Result<void> g = gl.draw(shading);
+        const double o = ms_since(t0);
+        if (!g) {
+          std::fprintf(stderr, "peer-bench: %s\n", g.error().message.c_str());
+          return false;
+        }
+        if (keep) {
+          catmull_ms.push_back(c);
+          gl_ms.push_back(o);
+        }
+        return true;
+      };
+      const auto warm0 = std::chrono::steady_clock::now();
+      for (int i = 0; i < args.warmup; ++i) {
+        if (!frame_pair(false)) return 1;
+      }
+      // The budget cut needs the warm-up's timing: none without warm-up.
+      const double pair_ms = args.warmup > 0 ? ms_since(warm0) / double(args.warmup) : 0.0;
+      int frames = args.frames;
+      if (args.budget_s > 0.0 && pair_ms > 0.0) {
+        const int fit = int(args.budget_s * 1000.0 / pair_ms);
+        frames = std::clamp(fit, std::min(kMinFrames, args.frames), args.frames);
+      }
+      for (int i = 0; i < frames; ++i) {
+        if (!frame_pair(true)) return 1;
+      }
+      const double c = median(catmull_ms), o = median(gl_ms);
+      std::printf("peer-bench: scene=%s shading=%s threads=%d catmull_ms=%.2f llvmpipe_ms=%.2f ratio=%.2f frames=%d\n",
+                  s.name.c_str(), shading_name(shading), threads, c, o, c / o, frames);
+      std::fflush(stdout);
+      if (args.check) {
+        catmull::Result<std::vector<uint8_t>> rgba = gl.read_color();
+        if (!rgba) {
+          std::fprintf(stderr, "peer-bench: %s\n", rgba.error().message.c_str());
+          return 1;
+        }
+        const size_t differ = differing_pixels(fb.color, rgba.value());
+        std::printf("peer-check: scene=%s shading=%s pixels_differing_by_more_than_2=%zu of %zu\n",
+                    s.name.c_str(), shading_name(shading), differ, fb.pixel_count());
+        std::fflush(stdout);
+      }
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  if (int rc = parse(argc, argv, args); rc != 0) return rc < 0 ? 0 : rc;
+
+  std::vector<BenchScene> scenes;
+  for (const std::string& name : args.scenes) {
+    catmull::Result<BenchScene> s = catmull::bench::make_scene(name, args.model);
+    if (!s) {
+      std::fprintf(stderr, "peer-bench: %s\n", s.error().message.c_str());
+      continue;
+    }
+    std::fprintf(stderr, "peer-bench: scene=%s triangles=%zu\n", name.c_str(), s.value().triangles);
+    scenes.push_back(std::move(s.value()));
+  }
+  if (scenes.empty()) return 1;
+
+  int status = 0;
+  for (int threads : args.threads) {
+    std::fflush(stdout);
+    std::fflush(stderr);
+    const pid_t pid = fork();
+    if (pid < 0) {
+      std::perror("peer-bench: fork");
+      return 1;
+    }
+    if (pid == 0) {
+      setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 1);
+      const int rc = run_thread_count(args, scenes, threads);
+      std::fflush(stdout);
+      std::fflush(stderr);
+      _exit(rc);
+    }
+    int child = 0;
+    if (waitpid(pid, &child, 0) < 0 || !WIFEXITED(child) || WEXITSTATUS(child) != 0) {
+      std::fprintf(stderr, "peer-bench: the threads=%d run failed\n", threads);
+      status = 1;
+    }
+  }
+  return status;
+}

@@ -3,6 +3,9 @@
 // Renderer::render call (it clears the targets, then renders) on the
 // benchmark thread, with the wall clock (UseRealTime: the workers' time is
 // not on this thread's CPU clock). Scenes are built once, outside the timing.
+// Counters (rates, per second of wall time): Mtri, million triangles
+// submitted; Mpix, million image pixels (1920 x 1080 per frame, covered or
+// not).
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -59,9 +62,9 @@ void bm_render(benchmark::State& state, std::string scene_name, catmull::Rasteri
     }
   }
   const double frames = double(state.iterations());
-  state.counters["Mtri/s"] = benchmark::Counter(frames * double(s->triangles) * 1e-6,
+  state.counters["Mtri"] = benchmark::Counter(frames * double(s->triangles) * 1e-6,
                                                 benchmark::Counter::kIsRate);
-  state.counters["Mpix/s"] = benchmark::Counter(
+  state.counters["Mpix"] = benchmark::Counter(
       frames * double(options.width) * double(options.height) * 1e-6, benchmark::Counter::kIsRate);
 }
 

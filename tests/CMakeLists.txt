@@ -39,12 +39,11 @@ add_dependencies(catmull_test_support catmull_cli)
 # sanitizers (Mesa is not built with them).
 option(CATMULL_ASAN_BUILD "This is the sanitizer build" OFF)
 if(NOT CATMULL_ASAN_BUILD)
-  find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
   file(GLOB peer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/peer/*_test.cpp)
   foreach(src ${peer_sources})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src} peer/gl_reference.cpp)
-    target_link_libraries(${name} PRIVATE catmull_test_support GTest::gtest_main OpenGL::OpenGL OpenGL::EGL)
+    target_link_libraries(${name} PRIVATE catmull_test_support GTest::gtest_main catmull_gl_peer)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS peer)
   endforeach()
 

@@ -34,6 +34,10 @@
 #include "catmull/result.h"
 #include "catmull/texture.h"
 
+namespace catmull::gl {
+class EglContext;  // tools/gl_peer/gl_context.h
+}  // namespace catmull::gl
+
 namespace catmull::peer {
 
 // One draw call: a triangle list, three clip-space vertices per triangle
@@ -113,7 +117,6 @@ class GlReference {
                          glm::vec4 background = glm::vec4(0.05f, 0.05f, 0.05f, 1.0f));
 
  private:
-  struct Egl;
 
   GlReference() = default;
   Result<void> init();
@@ -121,7 +124,7 @@ class GlReference {
   Result<void> init_textured();
   void release_targets();
 
-  std::unique_ptr<Egl> egl_;
+  std::unique_ptr<gl::EglContext> egl_;
   std::string renderer_;
   unsigned program_ = 0;
   int first_id_location_ = -1;
