@@ -47,9 +47,12 @@ glm::vec3 shade_material_pbr(const MaterialBinding& m, const float* var, const g
     s.roughness = mat.roughness;
   } else {
     // Classic materials: a dielectric whose roughness follows the Phong
-    // exponent (Ns), roughness = sqrt(2 / (Ns + 2)); no Ns means matte.
+    // exponent (Ns), roughness = sqrt(2 / (Ns + 2)) (no Ns: matte), and
+    // whose specular reflectance is Ks (none: glTF's 0.04).
     s.metallic = 0.0f;
     s.roughness = mat.shininess > 0.0f ? std::sqrt(2.0f / (mat.shininess + 2.0f)) : 1.0f;
+    // Ks is the specular colour: the reflectance at normal incidence.
+    if (mat.specular != glm::vec3(0.0f)) s.dielectric_f0 = glm::clamp(mat.specular, 0.0f, 1.0f);
   }
   if (m.metallic_roughness) {
     const glm::vec4 t = m.metallic_roughness.sample(uv.uv, uv.dx, uv.dy);

@@ -41,7 +41,7 @@ glm::vec3 shade_pbr(const PbrSurface& s, const glm::vec3& n, const glm::vec3& v,
   const float roughness = std::clamp(s.roughness, 0.0f, 1.0f);
   const float alpha = std::max(roughness * roughness, 1e-4f);  // no singular D at roughness 0
   const glm::vec3 c_diff = s.base_color * (1.0f - metallic);
-  const glm::vec3 f0 = glm::mix(glm::vec3(0.04f), s.base_color, metallic);
+  const glm::vec3 f0 = glm::mix(s.dielectric_f0.value_or(glm::vec3(0.04f)), s.base_color, metallic);
   const float ndotv = glm::dot(n, v);
 
   glm::vec3 c = kPbrAmbient * s.base_color * s.occlusion + s.emissive;

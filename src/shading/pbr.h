@@ -3,6 +3,8 @@
 // ambient term.
 #pragma once
 
+#include <optional>
+
 #include <glm/glm.hpp>
 
 namespace catmull::detail {
@@ -13,6 +15,9 @@ struct PbrSurface {
   float roughness = 1.0f;      // perceptual; alpha = roughness^2
   float occlusion = 1.0f;      // scales the ambient term only
   glm::vec3 emissive{0.0f};
+  // Specular reflectance at normal incidence for a dielectric; unset: 0.04
+  // (glTF). Classic materials give their Ks here.
+  std::optional<glm::vec3> dielectric_f0;
 };
 
 struct PbrLight {
