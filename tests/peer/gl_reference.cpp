@@ -129,6 +129,15 @@ Result<GlReference*> GlReference::shared() {
   return instance.get();
 }
 
+Result<GlReference*> GlReference::shared_llvmpipe() {
+  Result<GlReference*> r = shared();
+  if (!r) return make_error("no llvmpipe reference: " + r.error().message);
+  if (r.value()->renderer().find("llvmpipe") == std::string::npos)
+    return make_error("GL renderer is '" + r.value()->renderer() +
+                      "', not llvmpipe: only llvmpipe follows conventions.md (llvmpipe-notes.md)");
+  return r;
+}
+
 GlReference::~GlReference() {
   if (egl_ && egl_->context != EGL_NO_CONTEXT && egl_->make_current()) {
     release_targets();

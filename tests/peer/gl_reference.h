@@ -91,6 +91,10 @@ class GlReference {
   // failed (no surfaceless platform, no 3.3 core context, ...) so that a
   // test can GTEST_SKIP with it.
   static Result<GlReference*> shared();
+  // shared(), and an Error unless the renderer is llvmpipe: only llvmpipe
+  // follows conventions.md (llvmpipe-notes.md; softpipe, for one, does not).
+  // The peer tests skip with its message.
+  static Result<GlReference*> shared_llvmpipe();
 
   ~GlReference();
   GlReference(const GlReference&) = delete;

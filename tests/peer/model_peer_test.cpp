@@ -415,13 +415,9 @@ ColorComparison compare_color(const Framebuffer& fb, const GlImage& gl) {
 class ModelPeerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    Result<GlReference*> r = GlReference::shared();
-    if (!r) GTEST_SKIP() << "no llvmpipe reference: " << r.error().message;
+    Result<GlReference*> r = GlReference::shared_llvmpipe();
+    if (!r) GTEST_SKIP() << r.error().message;
     gl_ = r.value();
-    if (gl_->renderer().find("llvmpipe") == std::string::npos) {
-      GTEST_SKIP() << "GL renderer is '" << gl_->renderer()
-                   << "', not llvmpipe: only llvmpipe follows conventions.md (llvmpipe-notes.md)";
-    }
     static bool printed = false;
     if (!printed) {
       std::printf("peer-model: reference renderer: %s\n", gl_->renderer().c_str());
