@@ -11,14 +11,9 @@ namespace catmull::bench {
 
 namespace {
 
-using gl::compile_shader;
-using gl::egl_error_text;
 using gl::gl_check;
 using gl::link_program;
 using gl::gl_wrap;
-using gl::gl_min_filter;
-using gl::gl_mag_filter;
-using gl::has_extension;
 
 // World position, normal and base colour per vertex; the clip transform is
 // done here, per vertex, as catmull's vertex stage does it per frame.

@@ -13,14 +13,11 @@ namespace catmull::peer {
 
 namespace {
 
-using gl::compile_shader;
-using gl::egl_error_text;
 using gl::gl_check;
 using gl::link_program;
 using gl::gl_wrap;
 using gl::gl_min_filter;
 using gl::gl_mag_filter;
-using gl::has_extension;
 
 // Clip y is negated here (and the front face set to GL_CW to match) so that
 // framebuffer row 0 is image row 0: llvmpipe's top-left rule then is
