@@ -226,12 +226,15 @@ inline void process_fragment(const FrameContext& fc, const SetupTriangle& t, int
 
 // The varyings a frame needs: every slot is set up per triangle anyway, but
 // only these are evaluated per fragment.
-uint32_t needed_varyings(const RenderOptions& o, bool ortho, bool any_textures, bool any_normal_maps) {
+uint32_t needed_varyings(const RenderOptions& o, bool ortho, bool any_textures, bool any_normal_maps,
+                         bool any_alpha_mask) {
   uint32_t m = 0;
   auto add = [&](int first, int count) {
     for (int k = first; k < first + count; ++k) m |= 1u << k;
   };
-  add(kVarColor, 4);
+  // Visibility only needs colour (and uv) for alpha-mask cutouts.
+  const bool colour = o.shading != Shading::kNone || any_alpha_mask;
+  if (colour) add(kVarColor, 4);
   if (o.aovs & kAovBary) add(kVarB1, 2);
   if ((o.aovs & kAovNormal) || o.shading == Shading::kPhong || o.shading == Shading::kBlinn ||
       o.shading == Shading::kNormal || o.shading == Shading::kPbr)
@@ -239,7 +242,7 @@ uint32_t needed_varyings(const RenderOptions& o, bool ortho, bool any_textures, 
   if (o.shading == Shading::kPhong || o.shading == Shading::kBlinn || o.shading == Shading::kPbr)
     add(kVarPosition, 3);
   if (ortho) add(kVarEyeDepth, 1);
-  if (any_textures) add(kVarUv, 2);
+  if (any_textures && colour) add(kVarUv, 2);
   if (any_normal_maps && o.shading == Shading::kPbr) add(kVarTangent, 4);
   return m;
 }
@@ -330,15 +333,18 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
     fc.lighting.lights[fc.lighting.light_count++] = PbrLight{world, light.color * light.intensity};
   }
   im.materials.clear();
-  bool any_textures = false, any_normal_maps = false;
+  bool any_textures = false, any_normal_maps = false, any_alpha_mask = false;
   for (const Mesh& mesh : scene.meshes) {
     im.materials.push_back(bind_material(mesh, scene, options));
-    any_textures |= im.materials.back().needs_uv_derivatives;
-    any_normal_maps |= im.materials.back().normal && im.materials.back().has_tangents;
+    const MaterialBinding& b = im.materials.back();
+    any_textures |= b.needs_uv_derivatives;
+    any_normal_maps |= b.normal && b.has_tangents;
+    any_alpha_mask |= b.alpha_mask;
   }
   fc.materials = im.materials.data();
   fc.perspective = options.interpolation == Interpolation::kPerspective;
-  fc.varying_mask = needed_varyings(options, fc.ortho, any_textures, any_normal_maps);
+  fc.varying_mask =
+      needed_varyings(options, fc.ortho, any_textures, any_normal_maps, any_alpha_mask);
 
   im.triangles.clear();
   uint32_t id_base = 0;
