@@ -52,8 +52,13 @@ add_library(catmull
   src/frame/output.cpp
   src/frame/exr_output.cpp
   src/pipeline/renderer.cpp
+  src/pipeline/front_end.cpp
+  src/pipeline/tiled_path.cpp
+  src/raster/block_kernels.cpp
   src/threading/pool.cpp
   src/texture/texture.cpp
+  src/simd/simd_targets.cpp
+  src/shading/shade_batch.cpp
 )
 add_library(catmull::catmull ALIAS catmull)
 target_include_directories(catmull
@@ -66,6 +71,12 @@ target_include_directories(catmull SYSTEM PRIVATE /usr/include/stb)
 # TINYEXR_IMPLEMENTATION.
 find_package(tinyexr REQUIRED)
 target_link_libraries(catmull PRIVATE tinyexr::tinyexr)
+# SIMD kernels: Google Highway with runtime dispatch. Every attainable
+# target is compiled (EMU128, the portable scalar one, included) so that the
+# equivalence tests can run each of them (catmull/simd.h).
+find_package(hwy REQUIRED)
+target_link_libraries(catmull PRIVATE hwy::hwy)
+target_compile_definitions(catmull PRIVATE HWY_COMPILE_ALL_ATTAINABLE)
 
 # ---- io: model files (depends on the core, never the reverse) ----------------
 # assimp reads the model formats; Debian's package exports assimp::assimp.

@@ -5,7 +5,7 @@ ASAN_BUILD ?= build-asan
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps build demo test test-asan bench bench-peer clean
+.PHONY: all deps build demo test test-asan bench bench-peer bench-scale clean
 
 all: build
 
@@ -43,6 +43,15 @@ bench-peer: deps
 	cmake -S . -B $(BENCH_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DCATMULL_BUILD_TESTS=OFF $(CMAKE_FLAGS)
 	cmake --build $(BENCH_BUILD) -j $(JOBS) --target catmull_peer_bench
 	./$(BENCH_BUILD)/bench/catmull_peer_bench $(BENCH_ARGS)
+
+# Render time against triangle count: a watertight grid of 1M, 2M, 5M and
+# 10M triangles at 1920x1080, then a least-squares linear fit
+# (docs/PERFORMANCE.md). Same build folder; flags in BENCH_ARGS (e.g.
+# BENCH_ARGS="--mesh sphere --path reference").
+bench-scale: deps
+	cmake -S . -B $(BENCH_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DCATMULL_BUILD_TESTS=OFF $(CMAKE_FLAGS)
+	cmake --build $(BENCH_BUILD) -j $(JOBS) --target catmull_scale_bench
+	./$(BENCH_BUILD)/bench/catmull_scale_bench $(BENCH_ARGS)
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD) $(BENCH_BUILD)

@@ -13,3 +13,8 @@ target_link_libraries(catmull_render_bench PRIVATE catmull_bench_scenes benchmar
 # catmull against OpenGL on Mesa's llvmpipe (`make bench-peer`).
 add_executable(catmull_peer_bench peer_bench.cpp gl_peer.cpp)
 target_link_libraries(catmull_peer_bench PRIVATE catmull_bench_scenes catmull_gl_peer catmull_flags)
+
+# Render time against triangle count, 1M to 10M triangles at 1920x1080, and
+# a linear fit (`make bench-scale`).
+add_executable(catmull_scale_bench scale_bench.cpp)
+target_link_libraries(catmull_scale_bench PRIVATE catmull_bench_scenes catmull_flags)

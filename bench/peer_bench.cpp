@@ -14,7 +14,10 @@
 //
 // Usage: catmull_peer_bench [--scenes a,b] [--threads 1,2] [--shading blinn,unlit]
 //          [--frames N] [--warmup N] [--budget-s S] [--rasterizer edge|scanline]
-//          [--model PATH] [--check]
+//          [--path fast|reference] [--simd TARGET] [--model PATH] [--check]
+// The path and SIMD target go on one line before the cases (stdout):
+// "peer-bench: path=P simd=T" (P is the path that renders: reference with
+// the scanline rasterizer, whatever --path says).
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -26,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "catmull/simd.h"
 #include "gl_peer.h"
 #include "scenes.h"
 
@@ -45,6 +49,8 @@ struct Args {
   // many seconds; 0: always `frames`.
   double budget_s = 4.0;
   catmull::Rasterizer rasterizer = catmull::Rasterizer::kEdge;
+  catmull::RenderPath path = catmull::RenderPath::kFast;
+  std::string simd = "best";  // one of catmull::simd_targets(), or best
   std::string model = catmull::bench::kDefaultModelPath;
   bool check = false;
 };
@@ -77,7 +83,8 @@ int usage(const char* problem) {
                "catmull_peer_bench: %s\n"
                "usage: catmull_peer_bench [--scenes a,b] [--threads 1,2] [--shading blinn,unlit]\n"
                "         [--frames N] [--warmup N] [--budget-s S (0: no cut)]\n"
-               "         [--rasterizer edge|scanline] [--model PATH] [--check]\n",
+               "         [--rasterizer edge|scanline] [--path fast|reference] [--simd TARGET]\n"
+               "         [--model PATH] [--check]\n",
                problem);
   return 2;
 }
@@ -129,6 +136,18 @@ int parse(int argc, char** argv, Args& a) {
       if (value == "edge") a.rasterizer = catmull::Rasterizer::kEdge;
       else if (value == "scanline") a.rasterizer = catmull::Rasterizer::kScanline;
       else return usage("--rasterizer takes edge or scanline");
+    } else if (flag == "--path") {
+      if (value == "fast") a.path = catmull::RenderPath::kFast;
+      else if (value == "reference") a.path = catmull::RenderPath::kReference;
+      else return usage("--path takes fast or reference");
+    } else if (flag == "--simd") {
+      const std::vector<std::string> targets = catmull::simd_targets();
+      if (value != "best" && std::find(targets.begin(), targets.end(), value) == targets.end()) {
+        std::string valid;
+        for (const std::string& t : targets) valid += t + ", ";
+        return usage(("--simd: unknown target " + value + " (valid: " + valid + "best)").c_str());
+      }
+      a.simd = value;
     } else if (flag == "--model") {
       a.model = value;
     } else {
@@ -186,6 +205,7 @@ int run_thread_count(const Args& args, const std::vector<BenchScene>& scenes, in
       options.width = catmull::bench::kBenchWidth;
       options.height = catmull::bench::kBenchHeight;
       options.rasterizer = args.rasterizer;
+      options.path = args.path;
       options.depth_mode = catmull::DepthMode::kStandard;  // as the GL peer: clip z in [-w, w], LESS
       options.shading = shading;
       options.cull_single_sided = false;  // GL draws with culling off
@@ -253,6 +273,11 @@ int run_thread_count(const Args& args, const std::vector<BenchScene>& scenes, in
 int main(int argc, char** argv) {
   Args args;
   if (int rc = parse(argc, argv, args); rc != 0) return rc < 0 ? 0 : rc;
+  // Before the fork: the children inherit the choice.
+  if (!catmull::set_simd_target(args.simd)) return usage(("--simd: cannot use " + args.simd).c_str());
+  const bool fast = args.path == catmull::RenderPath::kFast && args.rasterizer == catmull::Rasterizer::kEdge;
+  std::printf("peer-bench: path=%s simd=%s\n", fast ? "fast" : "reference", catmull::simd_target().c_str());
+  std::fflush(stdout);
 
   std::vector<BenchScene> scenes;
   for (const std::string& name : args.scenes) {

@@ -1,5 +1,6 @@
 #include "scenes.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -98,6 +99,11 @@ Scene make_grid(int cells_x, int cells_y) {
   const float hw = hh * kAspect;
   Mesh mesh;
   mesh.name = "grid";
+  const size_t vertices = size_t(cells_x + 1) * size_t(cells_y + 1);
+  mesh.positions.reserve(vertices);
+  mesh.normals.reserve(vertices);
+  mesh.colors.reserve(vertices);
+  mesh.indices.reserve(size_t(cells_x) * size_t(cells_y) * 6);
   for (int j = 0; j <= cells_y; ++j) {
     for (int i = 0; i <= cells_x; ++i) {
       const float u = float(i) / float(cells_x), v = float(j) / float(cells_y);
@@ -135,6 +141,47 @@ Scene make_layers(int count) {
     add_triangle(mesh, t0, color);
     add_triangle(mesh, t1, color);
   }
+  Scene scene;
+  scene.meshes.push_back(std::move(mesh));
+  return scene;
+}
+
+// A watertight UV sphere: `stacks` bands from pole to pole, `slices` around,
+// one vertex at each pole, the seam shared (the last slice wraps to the
+// first column). Counter-clockwise seen from outside.
+Scene make_sphere(int stacks, int slices, float radius) {
+  Mesh mesh;
+  mesh.name = "sphere";
+  const size_t vertices = 2 + size_t(stacks - 1) * size_t(slices);
+  mesh.positions.reserve(vertices);
+  mesh.normals.reserve(vertices);
+  mesh.colors.reserve(vertices);
+  mesh.indices.reserve(size_t(slices) * size_t(stacks - 1) * 6);
+  auto add_vertex = [&](const glm::vec3& n) {
+    mesh.positions.push_back(radius * n);
+    mesh.normals.push_back(n);
+    mesh.colors.emplace_back(0.2f + 0.4f * (n.x + 1.0f), 0.2f + 0.4f * (n.y + 1.0f), 0.6f, 1.0f);
+  };
+  add_vertex(glm::vec3(0.0f, 1.0f, 0.0f));  // 0: north pole
+  for (int j = 1; j < stacks; ++j) {
+    const float theta = 3.14159265f * float(j) / float(stacks);
+    for (int i = 0; i < slices; ++i) {
+      const float phi = 6.2831853f * float(i) / float(slices);
+      add_vertex(glm::vec3(std::sin(theta) * std::sin(phi), std::cos(theta), std::sin(theta) * std::cos(phi)));
+    }
+  }
+  add_vertex(glm::vec3(0.0f, -1.0f, 0.0f));  // last: south pole
+  const uint32_t south = uint32_t(vertices - 1);
+  auto ring = [&](int j, int i) { return 1u + uint32_t(j - 1) * uint32_t(slices) + uint32_t(i % slices); };
+  for (int i = 0; i < slices; ++i) mesh.indices.insert(mesh.indices.end(), {0u, ring(1, i), ring(1, i + 1)});
+  for (int j = 1; j + 1 < stacks; ++j) {
+    for (int i = 0; i < slices; ++i) {
+      const uint32_t a = ring(j, i), b = ring(j, i + 1), c = ring(j + 1, i), d = ring(j + 1, i + 1);
+      mesh.indices.insert(mesh.indices.end(), {a, c, b, b, c, d});
+    }
+  }
+  for (int i = 0; i < slices; ++i)
+    mesh.indices.insert(mesh.indices.end(), {ring(stacks - 1, i), south, ring(stacks - 1, i + 1)});
   Scene scene;
   scene.meshes.push_back(std::move(mesh));
   return scene;
@@ -178,6 +225,20 @@ Result<BenchScene> make_scene(const std::string& name, const std::string& model_
     return finish(name, std::move(scene), camera);
   }
   return make_error("unknown scene '" + name + "'");
+}
+
+BenchScene make_scale_grid(size_t triangles) {
+  // cells_x / cells_y = 16 / 9 and 2 cells_x cells_y = triangles, rounded.
+  const double cells = std::max(double(triangles) / 2.0, 1.0);
+  const int cells_y = std::max(1, int(std::lround(std::sqrt(cells * 9.0 / 16.0))));
+  const int cells_x = std::max(1, int(std::lround(cells / double(cells_y))));
+  return finish("grid", make_grid(cells_x, cells_y), soup_camera());
+}
+
+BenchScene make_scale_sphere(size_t triangles) {
+  // 2 slices (stacks - 1) triangles with slices = 2 stacks.
+  const int stacks = std::max(3, int(std::lround(0.5 + std::sqrt(0.25 + double(triangles) / 4.0))));
+  return finish("sphere", make_sphere(stacks, 2 * stacks, 1.8f), soup_camera());
 }
 
 }  // namespace catmull::bench

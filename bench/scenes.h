@@ -35,4 +35,17 @@ const std::vector<std::string>& scene_names();
 Result<BenchScene> make_scene(const std::string& name,
                               const std::string& model_path = kDefaultModelPath);
 
+// Meshes of a chosen size for the scaling benchmark (scale_bench.cpp), with
+// the soup camera, normals and vertex colours, about `triangles` triangles
+// (the exact count is in BenchScene::triangles), one indexed mesh each:
+// - grid: a watertight grid of 16:9 cells in the plane z = 0, 5% past every
+//   image edge (make_scene's "grid", finer), normal +z;
+// - sphere: a watertight UV sphere of radius 1.8 at the origin (about 83%
+//   of the view's height), twice as many slices as stacks, one vertex per
+//   pole, smooth normals; back faces too (no culling in the benches).
+// Vertices are shared: about triangles / 2 of them, 40 bytes each, plus 12
+// bytes of indices per triangle (10M triangles: about 320 MB).
+BenchScene make_scale_grid(size_t triangles);
+BenchScene make_scale_sphere(size_t triangles);
+
 }  // namespace catmull::bench

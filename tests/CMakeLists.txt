@@ -33,6 +33,7 @@ catmull_add_tests(cli)
 catmull_add_tests(camera)
 catmull_add_tests(texture)
 catmull_add_tests(frame)
+catmull_add_tests(pipeline)
 add_dependencies(catmull_test_support catmull_cli)
 
 # The llvmpipe reference peer: OpenGL through EGL, surfaceless. Not under the

@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "catmull/simd.h"
 #include "views.h"
 
 namespace catmull::cli {
@@ -54,6 +55,24 @@ bool has_extension(const std::string& path, const std::string& ext) {
   return true;
 }
 
+// `name` (any case) as catmull::simd_targets() spells it, or "best"; throws
+// CLI::ValidationError naming the valid targets for anything else.
+std::string canonical_simd_target(const std::string& name) {
+  auto lower = [](std::string t) {
+    std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return t;
+  };
+  const std::string wanted = lower(name);
+  if (wanted == "best") return "best";
+  const std::vector<std::string> targets = simd_targets();
+  std::string valid;
+  for (const std::string& t : targets) {
+    if (lower(t) == wanted) return t;
+    valid += t + ", ";
+  }
+  throw CLI::ValidationError("--simd", "unknown SIMD target '" + name + "' (valid: " + valid + "best)");
+}
+
 template <class E>
 CLI::Option* add_enum(CLI::App& app, const std::string& name, E& target,
                       const std::map<std::string, E>& names, const std::string& help) {
@@ -66,6 +85,8 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
   CLI::App app{"catmull: a CPU triangle rasterizer that renders 3D models to images", "catmull"};
   app.require_subcommand(1);
   CLI::App* render = app.add_subcommand("render", "render a model (or the built-in scene) to PNG");
+  CLI::App* info = app.add_subcommand(
+      "info", "print the SIMD targets this CPU supports, best first, one per line (the names --simd takes)");
   RenderOptions& o = out.options;
 
   std::string resolution, position, focal, up, background, near_text, far_text;
@@ -117,6 +138,15 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
   add_enum(*render, "--raster", o.rasterizer,
            {{"edge", Rasterizer::kEdge}, {"scanline", Rasterizer::kScanline}},
            "edge (default) or scanline");
+  add_enum(*render, "--path", o.path,
+           {{"fast", RenderPath::kFast}, {"reference", RenderPath::kReference}},
+           "fast (default: tiled, SIMD, threaded; needs --raster edge) or reference (scalar); the "
+           "image is the same");
+  render->add_option("--simd", out.simd,
+                     "SIMD target of the fast path's kernels: best (default) or one of 'catmull info' "
+                     "(e.g. AVX2, SSE4, SCALAR); the image is the same");
+  render->add_flag("--stats", out.stats,
+                   "print the render's counters, the path and the SIMD target used (one line per view)");
   add_enum(*render, "--depth", o.depth_mode,
            {{"reversed", DepthMode::kReversed}, {"standard", DepthMode::kStandard}},
            "reversed (default) or standard");
@@ -181,6 +211,11 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
 
   try {
     app.parse(argc, argv);
+    if (app.got_subcommand(info)) {
+      out.info = true;
+      return 0;
+    }
+    out.simd = canonical_simd_target(out.simd);
     if (!resolution.empty()) {
       const auto v = parse_list("--resolution", resolution, 2, 2);
       if (v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))

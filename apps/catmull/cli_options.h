@@ -18,6 +18,9 @@ struct AovRequest {
 };
 
 struct RenderCommand {
+  // `catmull info`: print the SIMD targets this CPU supports, best first,
+  // one per line, and stop (nothing else in the command is used).
+  bool info = false;
   std::string model;                      // empty: the built-in scene
   std::string output = "render.png";
   RenderOptions options;
@@ -34,6 +37,10 @@ struct RenderCommand {
   int frames = 0;                         // > 0: time this many frames
   bool shading_given = false;             // --shading was on the command line
   bool strict = false;                    // --strict: import warnings are errors
+  // --simd: one of catmull::simd_targets(), as that list spells it (the flag
+  // is matched without regard to case), or "best" (the default).
+  std::string simd = "best";
+  bool stats = false;                     // --stats: print the render's counters, path and SIMD target
   // Many views (then output, every AOV path and camera_out are FramePattern
   // patterns, views.h): a views file, or a turntable of this many views.
   std::string views_file;                 // --views, empty: none

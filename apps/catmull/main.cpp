@@ -1,6 +1,7 @@
 // catmull: the command-line renderer. A plain user of the public API.
 //   catmull render [MODEL] [--output FILE.png] [...]   (catmull render --help)
 //   catmull render [MODEL] --views FILE | --turntable N --output out_%04d.png
+//   catmull info    (the SIMD targets --simd takes, best first, one per line)
 // Exit codes: 0 done, 1 bad input (a model, a camera that cannot be used,
 // an output that cannot be written), 2 bad usage.
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include "catmull/catmull.h"
 #include "catmull/io/model.h"
 #include "catmull/io/ply.h"
+#include "catmull/simd.h"
 #include "cli_options.h"
 #include "views.h"
 
@@ -210,6 +212,26 @@ catmull::Result<void> write_outputs(const catmull::cli::RenderCommand& cmd, cons
   return {};
 }
 
+// The path that renders: kFast needs the edge rasterizer (options.h).
+const char* path_name(const catmull::RenderOptions& o) {
+  return o.path == catmull::RenderPath::kFast && o.rasterizer == catmull::Rasterizer::kEdge ? "fast"
+                                                                                            : "reference";
+}
+
+// --stats: "catmull: stats path=P simd=T triangles_in=... fragments_shaded=N",
+// after `prefix` ("" or "view=I ").
+void print_stats(const std::string& prefix, const catmull::RenderOptions& o, const catmull::RenderStats& s) {
+  std::printf(
+      "catmull: stats %spath=%s simd=%s triangles_in=%llu triangles_nonfinite=%llu "
+      "triangles_clipped=%llu triangles_culled=%llu triangles_degenerate=%llu "
+      "triangles_rasterized=%llu fragments=%llu fragments_shaded=%llu\n",
+      prefix.c_str(), path_name(o), catmull::simd_target().c_str(), (unsigned long long)s.triangles_in,
+      (unsigned long long)s.triangles_nonfinite, (unsigned long long)s.triangles_clipped,
+      (unsigned long long)s.triangles_culled, (unsigned long long)s.triangles_degenerate,
+      (unsigned long long)s.triangles_rasterized, (unsigned long long)s.fragments,
+      (unsigned long long)s.fragments_shaded);
+}
+
 // "[########............] 12/40 views" on stderr, redrawn in place with
 // '\r', only when stderr is a terminal (never into a log or a pipe).
 class Progress {
@@ -249,6 +271,12 @@ class Progress {
 int main(int argc, char** argv) {
   catmull::cli::RenderCommand cmd;
   if (const int rc = catmull::cli::parse_command_line(argc, argv, cmd); rc != 0) return rc < 0 ? 0 : rc;
+  if (cmd.info) {
+    for (const std::string& t : catmull::simd_targets()) std::printf("%s\n", t.c_str());
+    return 0;
+  }
+  // parse_command_line checked the name against simd_targets().
+  if (!catmull::set_simd_target(cmd.simd)) return fail(2, "--simd: cannot use the SIMD target '" + cmd.simd + "'");
 
   // Refuse what cannot be rendered before loading or allocating anything.
   catmull::Camera probe;
@@ -332,6 +360,7 @@ int main(int argc, char** argv) {
     }
 
     const catmull::RenderStats& s = stats.value();
+    if (cmd.stats) print_stats("", cmd.options, s);
     if (s.triangles_nonfinite > 0) {
       std::fprintf(stderr, "catmull: warning: dropped %llu triangles with NaN or infinite positions\n",
                    (unsigned long long)s.triangles_nonfinite);
@@ -370,6 +399,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "catmull: warning: dropped %llu triangles with NaN or infinite positions\n",
                    (unsigned long long)stats.value().triangles_nonfinite);
       warned = true;
+    }
+    if (cmd.stats) {
+      progress.end_line();
+      print_stats("view=" + std::to_string(i) + " ", cmd.options, stats.value());
     }
     auto numbered = [&](const std::string& path) {
       for (const Pattern& p : patterns) {

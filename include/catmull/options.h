@@ -18,6 +18,14 @@ enum class Rasterizer {
   kScanline,  // sort by y, split at the middle vertex, walk both edges, fill spans
 };
 
+// Which implementation renders. Both produce the same buffers, bit for bit
+// (tests/equivalence); the reference path stays as the plain, scalar
+// statement of the pipeline.
+enum class RenderPath {
+  kFast,       // tiled (64x64 bins), hierarchical, SIMD, threaded over tiles
+  kReference,  // scalar, one sample at a time, rows dealt to threads in bands
+};
+
 enum class DepthMode {
   kReversed,  // clip z in [0, w], near -> 1, far -> 0, default test GREATER
   kStandard,  // gluPerspective, near -> 0, far -> 1, default test LESS
@@ -76,6 +84,8 @@ struct RenderOptions {
   int width = 1280;
   int height = 720;
   Rasterizer rasterizer = Rasterizer::kEdge;
+  // kFast needs the edge rasterizer; kScanline always runs on the reference path.
+  RenderPath path = RenderPath::kFast;
   DepthMode depth_mode = DepthMode::kReversed;
   std::optional<DepthFunc> depth_func;  // unset: kGreater (reversed) or kLess (standard)
   bool depth_write = true;

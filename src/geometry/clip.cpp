@@ -42,15 +42,18 @@ ClipVertex intersect(const ClipVertex& a, double da, const ClipVertex& b, double
 
 }  // namespace
 
+uint32_t clip_outcode(const glm::vec4& clip, const ClipPlanes& planes) {
+  uint32_t code = 0;
+  for (int k = 0; k < planes.count; ++k) code |= uint32_t(plane_distance(planes.plane[k], clip) < 0.0) << k;
+  return code;
+}
+
 ClipResult clip_triangle(const ClipVertex in[3], const ClipPlanes& planes,
                          ClipVertex out[kMaxClipVertices], int& count) {
-  unsigned any_out = 0;
-  for (int k = 0; k < planes.count; ++k) {
-    int outside = 0;
-    for (int v = 0; v < 3; ++v) outside += plane_distance(planes.plane[k], in[v].clip) < 0.0;
-    if (outside == 3) return ClipResult::kOutside;
-    if (outside) any_out |= 1u << k;
-  }
+  const uint32_t oc[3] = {clip_outcode(in[0].clip, planes), clip_outcode(in[1].clip, planes),
+                          clip_outcode(in[2].clip, planes)};
+  if (oc[0] & oc[1] & oc[2]) return ClipResult::kOutside;
+  const uint32_t any_out = oc[0] | oc[1] | oc[2];
   if (!any_out) return ClipResult::kInside;
 
   ClipVertex buf_a[kMaxClipVertices], buf_b[kMaxClipVertices];

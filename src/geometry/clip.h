@@ -24,6 +24,12 @@ inline constexpr int kMaxClipVertices = 9;
 
 enum class ClipResult { kInside, kOutside, kClipped };
 
+// Bit k set: `clip` is outside plane k (the same test clip_triangle makes).
+// A triangle is kOutside when its vertices' outcodes share a bit, kInside
+// when their union is empty: the front end decides both from per-vertex
+// outcodes computed once in the vertex stage.
+uint32_t clip_outcode(const glm::vec4& clip, const ClipPlanes& planes);
+
 // Clips triangle `in` into the convex polygon `out` (fan it from out[0]).
 // kInside: untouched, out = in. kOutside: nothing left. kClipped: `count`
 // vertices in out. New vertices interpolate clip position and varyings

@@ -13,44 +13,6 @@ namespace {
 int64_t floor_div(int64_t a, int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 int64_t ceil_div(int64_t a, int64_t b) { return -floor_div(-a, b); }
 
-struct Snapped {
-  int32_t x, y;
-  float r;      // 1 / w_clip
-  float depth;  // window depth
-  bool valid;   // inside the snapping range (false only for w <= 0 or NaN)
-};
-
-Snapped project(const ClipVertex& v, const SetupParams& p) {
-  // conventions.md: r = 1 / w, x_ndc = x r, y_ndc = y r rounded to float32,
-  // then x_w = fma(x_ndc, W/2, W/2), y_w = fma(-y_ndc, H/2, H/2).
-  Snapped s;
-  s.r = 1.0f / v.clip.w;
-  const float x_ndc = v.clip.x * s.r;
-  const float y_ndc = v.clip.y * s.r;
-  const float z_ndc = v.clip.z * s.r;
-  const float hw = float(p.width) * 0.5f;
-  const float hh = float(p.height) * 0.5f;
-  const float xw = std::fma(x_ndc, hw, hw);
-  const float yw = std::fma(-y_ndc, hh, hh);
-  // Round to nearest, ties to even (the default rounding mode); the product
-  // by 256 is exact. Clipping keeps xw, yw inside the guard band; the test
-  // below only stops a vertex that slipped past it (w <= 0 or NaN) from
-  // reaching the integer conversion.
-  const float lo = float(kMinWindowCoord), hi = float(kMaxWindowCoord);
-  s.valid = xw >= lo && xw <= hi && yw >= lo && yw <= hi;
-  if (!s.valid) return s;
-  s.x = int32_t(std::nearbyint(xw * float(kSubpixelScale)));
-  s.y = int32_t(std::nearbyint(yw * float(kSubpixelScale)));
-  if (p.reversed_z) {
-    s.depth = z_ndc;  // clip z in [0, w]
-  } else if (p.ndc_reversed) {
-    s.depth = 0.5f - z_ndc * 0.5f;
-  } else {
-    s.depth = z_ndc * 0.5f + 0.5f;
-  }
-  return s;
-}
-
 // Plane through values a[0..2] at the snapped vertices, in double, rounded
 // once to float.
 Plane make_plane(const float a[3], double dx1, double dy1, double dx2, double dy2, double inv_det) {
@@ -75,64 +37,108 @@ float polygon_offset(const Plane& depth, const float d[3], PolygonOffset offset,
   return reversed ? -o : o;
 }
 
-SetupResult setup_triangle(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c,
-                           const SetupParams& params, SetupTriangle& out) {
-  const ClipVertex* v[3] = {&a, &b, &c};
-  Snapped s[3] = {project(a, params), project(b, params), project(c, params)};
-  if (!s[0].valid || !s[1].valid || !s[2].valid) return SetupResult::kDegenerate;
+SnappedVertex snap_vertex(const glm::vec4& clip, const SetupParams& p) {
+  // conventions.md: r = 1 / w, x_ndc = x r, y_ndc = y r rounded to float32,
+  // then x_w = fma(x_ndc, W/2, W/2), y_w = fma(-y_ndc, H/2, H/2).
+  SnappedVertex s;
+  s.r = 1.0f / clip.w;
+  const float x_ndc = clip.x * s.r;
+  const float y_ndc = clip.y * s.r;
+  const float z_ndc = clip.z * s.r;
+  const float hw = float(p.width) * 0.5f;
+  const float hh = float(p.height) * 0.5f;
+  const float xw = std::fma(x_ndc, hw, hw);
+  const float yw = std::fma(-y_ndc, hh, hh);
+  // Round to nearest, ties to even (the default rounding mode); the product
+  // by 256 is exact. Clipping keeps xw, yw inside the guard band; the test
+  // below only stops a vertex that slipped past it (w <= 0 or NaN) from
+  // reaching the integer conversion.
+  const float lo = float(kMinWindowCoord), hi = float(kMaxWindowCoord);
+  s.valid = xw >= lo && xw <= hi && yw >= lo && yw <= hi;
+  if (!s.valid) return s;
+  s.x = int32_t(std::nearbyint(xw * float(kSubpixelScale)));
+  s.y = int32_t(std::nearbyint(yw * float(kSubpixelScale)));
+  if (p.reversed_z) {
+    s.depth = z_ndc;  // clip z in [0, w]
+  } else if (p.ndc_reversed) {
+    s.depth = 0.5f - z_ndc * 0.5f;
+  } else {
+    s.depth = z_ndc * 0.5f + 0.5f;
+  }
+  return s;
+}
 
-  int64_t area2 = int64_t(s[1].x - s[0].x) * (s[2].y - s[0].y) -
-                  int64_t(s[2].x - s[0].x) * (s[1].y - s[0].y);
+SetupResult setup_geometry(const SnappedVertex s_in[3], const SetupParams& params, TriangleGeometry& out,
+                           bool& swapped) {
+  if (!s_in[0].valid || !s_in[1].valid || !s_in[2].valid) return SetupResult::kDegenerate;
+  int64_t area2 = int64_t(s_in[1].x - s_in[0].x) * (s_in[2].y - s_in[0].y) -
+                  int64_t(s_in[2].x - s_in[0].x) * (s_in[1].y - s_in[0].y);
   if (area2 == 0) return SetupResult::kDegenerate;
   // Counter-clockwise in NDC (y up) is clockwise in window space (y down),
   // i.e. area2 < 0: that is a front face.
   const bool back = area2 > 0;
   if ((params.cull == CullMode::kBack && back) || (params.cull == CullMode::kFront && !back))
     return SetupResult::kCulled;
-  if (area2 < 0) {  // orient clockwise on screen, keeping vertex 0 first
-    std::swap(s[1], s[2]);
-    std::swap(v[1], v[2]);
-    area2 = -area2;
-  }
+  swapped = area2 < 0;  // orient clockwise on screen, keeping vertex 0 first
+  const SnappedVertex& a = s_in[0];
+  const SnappedVertex& b = swapped ? s_in[2] : s_in[1];
+  const SnappedVertex& c = swapped ? s_in[1] : s_in[2];
+  if (swapped) area2 = -area2;
 
   // Bounding box of the samples (i + 1/2, j + 1/2) it may cover.
-  const int64_t min_xf = std::min({s[0].x, s[1].x, s[2].x});
-  const int64_t max_xf = std::max({s[0].x, s[1].x, s[2].x});
-  const int64_t min_yf = std::min({s[0].y, s[1].y, s[2].y});
-  const int64_t max_yf = std::max({s[0].y, s[1].y, s[2].y});
+  const int64_t min_xf = std::min({a.x, b.x, c.x});
+  const int64_t max_xf = std::max({a.x, b.x, c.x});
+  const int64_t min_yf = std::min({a.y, b.y, c.y});
+  const int64_t max_yf = std::max({a.y, b.y, c.y});
   const int64_t x_lo = std::max<int64_t>(0, ceil_div(min_xf - kSubpixelHalf, kSubpixelScale));
   const int64_t x_hi = std::min<int64_t>(params.width - 1, floor_div(max_xf - kSubpixelHalf, kSubpixelScale));
   const int64_t y_lo = std::max<int64_t>(0, ceil_div(min_yf - kSubpixelHalf, kSubpixelScale));
   const int64_t y_hi = std::min<int64_t>(params.height - 1, floor_div(max_yf - kSubpixelHalf, kSubpixelScale));
   if (x_lo > x_hi || y_lo > y_hi) return SetupResult::kEmpty;
 
-  for (int i = 0; i < 3; ++i) {
-    out.x[i] = s[i].x;
-    out.y[i] = s[i].y;
-  }
+  out.x[0] = a.x, out.x[1] = b.x, out.x[2] = c.x;
+  out.y[0] = a.y, out.y[1] = b.y, out.y[2] = c.y;
   out.area2 = area2;
   out.min_x = int(x_lo);
   out.max_x = int(x_hi);
   out.min_y = int(y_lo);
   out.max_y = int(y_hi);
   out.back_facing = back;
+  return SetupResult::kKept;
+}
 
+void setup_planes(const SnappedVertex s_in[3], const ClipVertex* const v_in[3], bool swapped,
+                  const SetupParams& params, SetupTriangle& out) {
+  const SnappedVertex* s[3] = {&s_in[0], swapped ? &s_in[2] : &s_in[1], swapped ? &s_in[1] : &s_in[2]};
+  const ClipVertex* v[3] = {v_in[0], swapped ? v_in[2] : v_in[1], swapped ? v_in[1] : v_in[2]};
   const double sc = 1.0 / kSubpixelScale;
-  const double dx1 = (s[1].x - s[0].x) * sc, dy1 = (s[1].y - s[0].y) * sc;
-  const double dx2 = (s[2].x - s[0].x) * sc, dy2 = (s[2].y - s[0].y) * sc;
+  const double dx1 = (s[1]->x - s[0]->x) * sc, dy1 = (s[1]->y - s[0]->y) * sc;
+  const double dx2 = (s[2]->x - s[0]->x) * sc, dy2 = (s[2]->y - s[0]->y) * sc;
   const double inv_det = 1.0 / (dx1 * dy2 - dx2 * dy1);
 
-  const float d[3] = {s[0].depth, s[1].depth, s[2].depth};
+  const float d[3] = {s[0]->depth, s[1]->depth, s[2]->depth};
   out.depth = make_plane(d, dx1, dy1, dx2, dy2, inv_det);
   out.depth_offset = polygon_offset(out.depth, d, params.offset, params.reversed_z || params.ndc_reversed);
-  const float r[3] = {s[0].r, s[1].r, s[2].r};
+  const float r[3] = {s[0]->r, s[1]->r, s[2]->r};
   out.inv_w = make_plane(r, dx1, dy1, dx2, dy2, inv_det);
   const bool perspective = params.interpolation == Interpolation::kPerspective;
-  for (int k = 0; k < kNumVaryings; ++k) {
+  for (uint32_t mask = params.varying_mask & ((1u << kNumVaryings) - 1); mask; mask &= mask - 1) {
+    const int k = __builtin_ctz(mask);
     float q[3];
-    for (int i = 0; i < 3; ++i) q[i] = perspective ? v[i]->var[k] * s[i].r : v[i]->var[k];
+    for (int i = 0; i < 3; ++i) q[i] = perspective ? v[i]->var[k] * s[i]->r : v[i]->var[k];
     out.var[k] = make_plane(q, dx1, dy1, dx2, dy2, inv_det);
   }
+}
+
+SetupResult setup_triangle(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c,
+                           const SetupParams& params, SetupTriangle& out) {
+  const SnappedVertex s[3] = {snap_vertex(a.clip, params), snap_vertex(b.clip, params),
+                              snap_vertex(c.clip, params)};
+  bool swapped = false;
+  const SetupResult r = setup_geometry(s, params, out, swapped);
+  if (r != SetupResult::kKept) return r;
+  const ClipVertex* v[3] = {&a, &b, &c};
+  setup_planes(s, v, swapped, params, out);
   return SetupResult::kKept;
 }
 

@@ -2,8 +2,13 @@
 // orientation and culling, bounding box, and the plane equations of depth,
 // 1/w and every varying (conventions.md, "Window and pixels" and
 // "Interpolation arithmetic"). Runs once per (clipped) triangle; every
-// rasterizer and every later fast path consumes the same SetupTriangle, so
-// they all evaluate the same planes at the same sample offsets.
+// rasterizer and every path consumes the same SetupTriangle, so they all
+// evaluate the same planes at the same sample offsets.
+//
+// It comes in two halves so that the front end can reject a triangle from
+// its positions alone: setup_geometry (snapped vertices -> orientation,
+// culling, bounding box) and setup_planes (the varyings' planes, only for a
+// triangle that is kept). setup_triangle runs both.
 #pragma once
 
 #include <cstdint>
@@ -28,7 +33,8 @@ struct Plane {
   }
 };
 
-struct SetupTriangle {
+// Where a triangle is on screen: all that the rasterizers' coverage needs.
+struct TriangleGeometry {
   // Snapped window coordinates in 1/256 pixel, y down, ordered so that the
   // doubled signed area (x1-x0)(y2-y0) - (x2-x0)(y1-y0) is > 0 (clockwise
   // on screen). Vertex 0 is the triangle's first vertex.
@@ -38,9 +44,12 @@ struct SetupTriangle {
   // Pixel bounding box of the samples it may cover, clamped to the image,
   // inclusive; never empty for a triangle that setup keeps.
   int min_x, min_y, max_x, max_y;
+  bool back_facing;   // clockwise in NDC
+};
+
+struct SetupTriangle : TriangleGeometry {
   uint32_t id;        // triangle id in the flattened scene
   uint32_t mesh;      // index of the mesh it came from
-  bool back_facing;   // clockwise in NDC
   Plane depth;        // window depth, before polygon offset
   float depth_offset; // added to depth per sample, then clamped to [0, 1]
   Plane inv_w;        // 1 / w_clip
@@ -56,9 +65,34 @@ struct SetupParams {
   Interpolation interpolation = Interpolation::kPerspective;
   CullMode cull = CullMode::kNone;
   PolygonOffset offset;
+  // Planes are set up for these varying slots only (bit k: slot k); the
+  // others are left as they were. A frame evaluates only the slots it needs.
+  uint32_t varying_mask = ~0u;
 };
 
 enum class SetupResult { kKept, kCulled, kDegenerate, kEmpty };
+
+// One vertex after the perspective divide and the viewport, snapped.
+struct SnappedVertex {
+  int32_t x = 0, y = 0;  // 1/256 pixel
+  float r = 0.0f;        // 1 / w_clip
+  float depth = 0.0f;    // window depth
+  bool valid = false;    // inside the snapping range (false only for w <= 0 or NaN)
+};
+
+SnappedVertex snap_vertex(const glm::vec4& clip, const SetupParams& params);
+
+// Orientation, culling and bounding box of the triangle s[0..2] into `out`
+// (x, y, area2, bbox, back_facing). `swapped`: vertices 1 and 2 were
+// exchanged to make the triangle clockwise on screen.
+SetupResult setup_geometry(const SnappedVertex s[3], const SetupParams& params, TriangleGeometry& out,
+                           bool& swapped);
+
+// The planes of depth (with polygon offset), 1/w and the varyings of
+// params.varying_mask, for a triangle setup_geometry kept. `s` and `v` are
+// in the caller's vertex order (before the swap).
+void setup_planes(const SnappedVertex s[3], const ClipVertex* const v[3], bool swapped,
+                  const SetupParams& params, SetupTriangle& out);
 
 // Sets up triangle (a, b, c) into `out`. kDegenerate: zero area after
 // snapping; kEmpty: covers no sample of the image's bounding box.

@@ -10,7 +10,12 @@ glm::vec3 blinn_phong(const glm::vec3& base, const glm::vec3& n, const glm::vec3
   glm::vec3 c = base * (0.1f + std::max(ndotl, 0.0f));
   if (ndotl > 0.0f) {
     const glm::vec3 h = safe_normalize(l + v);
-    c += glm::vec3(0.3f * std::pow(std::max(glm::dot(n, h), 0.0f), 32.0f));
+    // max(N.H, 0)^32 as five squarings, not std::pow: the SIMD kernel
+    // (shade_batch.cpp) cannot reproduce libm's pow bit for bit, but it can
+    // reproduce these multiplications, so every path computes the same.
+    const float x = std::max(glm::dot(n, h), 0.0f);
+    const float x2 = x * x, x4 = x2 * x2, x8 = x4 * x4, x16 = x8 * x8, x32 = x16 * x16;
+    c += glm::vec3(0.3f * x32);
   }
   return c;
 }
@@ -20,7 +25,11 @@ glm::vec3 phong(const glm::vec3& base, const glm::vec3& n, const glm::vec3& l, c
   glm::vec3 c = base * (0.1f + std::max(ndotl, 0.0f));
   if (ndotl > 0.0f) {
     const glm::vec3 r = 2.0f * ndotl * n - l;
-    c += glm::vec3(0.3f * std::pow(std::max(glm::dot(r, v), 0.0f), 8.0f));
+    // max(R.V, 0)^8 as three squarings, not std::pow, so that the SIMD
+    // kernel (shade_batch.cpp) matches bit for bit (see blinn_phong).
+    const float x = std::max(glm::dot(r, v), 0.0f);
+    const float x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
+    c += glm::vec3(0.3f * x8);
   }
   return c;
 }
@@ -63,6 +72,9 @@ const SrgbEncoder kSrgbEncoder;
 }  // namespace
 
 uint8_t encode_srgb8(float linear) { return kSrgbEncoder.encode(linear); }
+
+const float* srgb8_thresholds() { return kSrgbEncoder.threshold; }
+const uint8_t* srgb8_buckets() { return kSrgbEncoder.bucket; }
 
 float decode_srgb8(uint8_t encoded) {
   const float c = float(encoded) / 255.0f;

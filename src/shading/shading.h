@@ -34,6 +34,7 @@ struct Lighting {
 
 // conventions.md's headlight Blinn-Phong:
 // c = base (0.1 + max(N.L, 0)) + 0.3 max(N.H, 0)^32, specular only where N.L > 0.
+// The power is computed as five squarings (bit-identical in SIMD).
 glm::vec3 blinn_phong(const glm::vec3& base, const glm::vec3& n, const glm::vec3& l,
                       const glm::vec3& v);
 
@@ -51,6 +52,12 @@ inline glm::vec3 safe_normalize(const glm::vec3& v) {
 
 // Linear [0, 1] (clamped) to 8-bit sRGB, rounded to nearest.
 uint8_t encode_srgb8(float linear);
+// The tables behind encode_srgb8, for SIMD encoders that must match it bit
+// for bit (shade_batch.cpp): with c the clamped value, the code is
+// buckets[int(c * 4096)], then incremented while c >= thresholds[code].
+// thresholds: 256 floats (thresholds[255] = +inf); buckets: 4097 codes.
+const float* srgb8_thresholds();
+const uint8_t* srgb8_buckets();
 // 8-bit sRGB to linear.
 float decode_srgb8(uint8_t encoded);
 // Clamped [0, 1] to 8 bits without encoding (alpha, normal and depth views).

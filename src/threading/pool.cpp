@@ -21,7 +21,7 @@ void ThreadPool::ensure(int threads) {
 void ThreadPool::worker_main(int index) {
   unsigned seen = 0;
   for (;;) {
-    const std::function<void(int)>* job;
+    Job job;
     {
       std::unique_lock<std::mutex> lock(mutex_);
       start_cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
@@ -30,7 +30,7 @@ void ThreadPool::worker_main(int index) {
       if (index >= job_count_) continue;
       job = job_;
     }
-    (*job)(index);
+    job(index);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (--pending_ == 0) done_cv_.notify_one();
@@ -38,7 +38,7 @@ void ThreadPool::worker_main(int index) {
   }
 }
 
-void ThreadPool::run(int n, const std::function<void(int)>& fn) {
+void ThreadPool::run_job(int n, Job fn) {
   ensure(n);
   if (n <= 1) {
     for (int k = 0; k < n; ++k) fn(k);
@@ -46,7 +46,7 @@ void ThreadPool::run(int n, const std::function<void(int)>& fn) {
   }
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    job_ = &fn;
+    job_ = fn;
     job_count_ = n;
     pending_ = n - 1;
     ++generation_;

@@ -1,5 +1,6 @@
 // End-to-end tests of the `catmull` command: exit codes, error messages, no
-// output file left behind on error, the --frames timing line, AOV files.
+// output file left behind on error, the --frames timing line, AOV files,
+// --path, --simd, --stats and `catmull info`.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -11,7 +12,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "support/cli_run.h"
 #include "support/npy_read.h"
@@ -217,6 +221,117 @@ TEST_F(CliTest, RendersAPlyModel) {
   size_t covered = 0;
   for (size_t i = 0; i < 32 * 32; ++i) covered += ids.u32()[i] == 0;
   EXPECT_GT(covered, 100u);  // framed to fill much of the image
+}
+
+// The whole file, or "" when it cannot be read.
+std::string slurp(const std::string& file) {
+  std::ifstream f(file, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+// The lines of `text`, without their '\n'.
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string line;
+  while (std::getline(ss, line)) out.push_back(line);
+  return out;
+}
+
+// `catmull info`: the SIMD targets, best first, one per line.
+TEST_F(CliTest, InfoListsSimdTargetsOnePerLine) {
+  const RunResult r = run("info");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const std::vector<std::string> targets = lines_of(r.out);
+  ASSERT_FALSE(targets.empty()) << r.out;
+  for (const std::string& t : targets) {
+    EXPECT_FALSE(t.empty()) << r.out;
+    EXPECT_EQ(t.find_first_of(" \t:"), std::string::npos) << "not a bare name: '" << t << "'";
+  }
+}
+
+TEST_F(CliTest, UnknownSimdTargetIsUsageErrorListingTheValidOnes) {
+  const RunResult info = run("info");
+  ASSERT_EQ(info.exit_code, 0) << info.out;
+  const RunResult r = run("render --simd NOPE --resolution 16,16 --output " + path("out.png") +
+                          " --aov depth=" + path("d.npy"));
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("catmull: error:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--simd"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("NOPE"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("best"), std::string::npos) << r.out;
+  for (const std::string& t : lines_of(info.out)) EXPECT_NE(r.out.find(t), std::string::npos) << t << ": " << r.out;
+  EXPECT_EQ(run("render --simd --output " + path("out.png")).exit_code, 2);  // no value
+  expect_no_outputs();
+}
+
+TEST_F(CliTest, UnknownPathIsUsageError) {
+  const RunResult r = run("render --path slow --resolution 16,16 --output " + path("out.png"));
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("--path"), std::string::npos) << r.out;
+  expect_no_outputs();
+}
+
+// The two paths write the same files, byte for byte: the PNG and every AOV.
+TEST_F(CliTest, FastAndReferencePathsWriteIdenticalFiles) {
+  const std::vector<std::string> aovs = {"depth", "id", "bary", "normal", "overdraw"};
+  for (const std::string p : {"fast", "reference"}) {
+    std::string args = "render --resolution 96,54 --path " + p + " --output " + path(p + ".png");
+    for (const std::string& a : aovs) args += " --aov " + a + "=" + path(p + "_" + a + ".npy");
+    const RunResult r = run(args);
+    ASSERT_EQ(r.exit_code, 0) << p << ": " << r.out;
+  }
+  const std::string png = slurp(path("fast.png"));
+  ASSERT_GT(png.size(), 8u);
+  EXPECT_TRUE(png == slurp(path("reference.png"))) << "PNGs differ";
+  for (const std::string& a : aovs) {
+    const std::string fast = slurp(path("fast_" + a + ".npy"));
+    ASSERT_GT(fast.size(), 128u) << a;
+    EXPECT_TRUE(fast == slurp(path("reference_" + a + ".npy"))) << a << ".npy differs";
+  }
+}
+
+// Every SIMD target the CPU supports, by the name `info` prints (and in
+// lower case), renders the same PNG as the best one.
+TEST_F(CliTest, EverySimdTargetWritesTheSamePng) {
+  const RunResult info = run("info");
+  ASSERT_EQ(info.exit_code, 0) << info.out;
+  const RunResult best = run("render --resolution 64,36 --output " + path("best.png"));
+  ASSERT_EQ(best.exit_code, 0) << best.out;
+  const std::string expected = slurp(path("best.png"));
+  ASSERT_GT(expected.size(), 8u);
+  for (std::string t : lines_of(info.out)) {
+    std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    const RunResult r = run("render --resolution 64,36 --simd " + t + " --output " + path(t + ".png"));
+    ASSERT_EQ(r.exit_code, 0) << t << ": " << r.out;
+    EXPECT_TRUE(slurp(path(t + ".png")) == expected) << t << ": PNG differs from the best target's";
+  }
+}
+
+// --stats: one line naming the path and the SIMD target that rendered.
+TEST_F(CliTest, StatsNamePathAndSimdTarget) {
+  const RunResult info = run("info");
+  ASSERT_EQ(info.exit_code, 0) << info.out;
+  const std::vector<std::string> targets = lines_of(info.out);
+  ASSERT_FALSE(targets.empty());
+  const RunResult best = run("render --resolution 32,18 --stats --output " + path("a.png"));
+  ASSERT_EQ(best.exit_code, 0) << best.out;
+  EXPECT_NE(best.out.find("catmull: stats path=fast simd=" + targets.front() + " "), std::string::npos)
+      << best.out;
+  EXPECT_NE(best.out.find(" triangles_in="), std::string::npos) << best.out;
+  const RunResult last = run("render --resolution 32,18 --stats --path reference --simd " + targets.back() +
+                             " --output " + path("b.png"));
+  ASSERT_EQ(last.exit_code, 0) << last.out;
+  EXPECT_NE(last.out.find("catmull: stats path=reference simd=" + targets.back() + " "), std::string::npos)
+      << last.out;
+  // The scanline rasterizer always runs on the reference path.
+  const RunResult scan = run("render --resolution 32,18 --stats --raster scanline --output " + path("c.png"));
+  ASSERT_EQ(scan.exit_code, 0) << scan.out;
+  EXPECT_NE(scan.out.find("path=reference"), std::string::npos) << scan.out;
+  // Without --stats, nothing on stdout (FramesPrintsExactlyOneTimingLine
+  // checks the --frames line alone).
+  const RunResult quiet = run("render --resolution 32,18 --output " + path("d.png"));
+  EXPECT_EQ(quiet.out, "") << quiet.out;
 }
 
 }  // namespace

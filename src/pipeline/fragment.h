@@ -1,0 +1,194 @@
+// What happens to one covered sample after coverage: depth test, alpha
+// cutoff, z write, AOVs, shading. Shared by both paths: the reference path
+// calls process_fragment for every covered sample; the fast path runs the
+// depth test in SIMD and calls fragment_after_depth (or the batch shader)
+// for the samples that pass. Same functions, same arithmetic, same buffers.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+
+#include "catmull/framebuffer.h"
+#include "catmull/options.h"
+#include "depth/depth_test.h"
+#include "raster/edge_function.h"
+#include "setup/triangle_setup.h"
+#include "shading/material.h"
+#include "shading/shading.h"
+
+namespace catmull::detail {
+
+// Per-thread counters, on separate cache lines; summed after a frame.
+struct ThreadCounters {
+  uint64_t fragments = 0;
+  uint64_t shaded = 0;
+  char pad[48];
+};
+
+// Per-frame state shared (read-only) by the raster threads.
+struct FrameContext {
+  Framebuffer* fb = nullptr;
+  const RenderOptions* options = nullptr;
+  const MaterialBinding* materials = nullptr;  // one per mesh
+  DepthFunc depth_func = DepthFunc::kLess;
+  Lighting lighting;
+  bool ndc_reversed = false;
+  bool ortho = false;        // orthographic camera: w = 1, eye depth comes from kVarEyeDepth
+  bool perspective = true;   // perspective-correct interpolation
+  uint32_t varying_mask = 0; // bit k: varying k is needed this frame
+};
+
+// Sample offsets from snapped vertex 0, in pixels; exact (limits.h).
+inline float offset_x(const SetupTriangle& t, int x) {
+  return float(sample_fixed(x) - t.x[0]) * (1.0f / kSubpixelScale);
+}
+inline float offset_y(const SetupTriangle& t, int y) {
+  return float(sample_fixed(y) - t.y[0]) * (1.0f / kSubpixelScale);
+}
+
+// Window depth of the sample: the plane plus polygon offset, clamped.
+inline float sample_depth(const SetupTriangle& t, float dx, float dy) {
+  const float z = t.depth.at(dx, dy) + t.depth_offset;
+  return std::clamp(z, 0.0f, 1.0f);
+}
+
+// Texture coordinates at pixel (x, y)'s centre, covered or not (the helper
+// pixels of a 2x2 quad).
+inline glm::vec2 uv_at(const FrameContext& fc, const SetupTriangle& t, int x, int y) {
+  const float dx = offset_x(t, x), dy = offset_y(t, y);
+  glm::vec2 uv(t.var[kVarUv].at(dx, dy), t.var[kVarUv + 1].at(dx, dy));
+  if (fc.perspective) uv *= 1.0f / t.inv_w.at(dx, dy);
+  return uv;
+}
+
+// uv and its per-pixel change from the fragment's 2x2 quad: the differences
+// between the quad's top-left pixel and its right and lower neighbours, the
+// same for the four pixels of the quad, whichever of them are covered.
+inline UvFrame uv_frame(const FrameContext& fc, const SetupTriangle& t, int x, int y, glm::vec2 uv) {
+  const int qx = x & ~1, qy = y & ~1;
+  const glm::vec2 origin = uv_at(fc, t, qx, qy);
+  UvFrame f;
+  f.uv = uv;
+  f.dx = uv_at(fc, t, qx + 1, qy) - origin;
+  f.dy = uv_at(fc, t, qx, qy + 1) - origin;
+  return f;
+}
+
+// Everything after a passed depth test: interpolation, alpha cutoff, the z
+// write into *zslot, AOVs and shading of the sample at pixel (x, y) with
+// window depth z.
+inline void fragment_after_depth(const FrameContext& fc, const SetupTriangle& t, int x, int y, float z,
+                                 float* zslot, ThreadCounters& counters) {
+  Framebuffer& fb = *fc.fb;
+  const size_t p = size_t(y) * size_t(fb.width) + size_t(x);
+  const float dx = offset_x(t, x);
+  const float dy = offset_y(t, y);
+  const float inv_w = t.inv_w.at(dx, dy);
+  const float w = 1.0f / inv_w;
+  float var[kNumVaryings];
+  for (int k = 0; k < kNumVaryings; ++k) {
+    if (!(fc.varying_mask & (1u << k))) {
+      var[k] = 0.0f;
+      continue;
+    }
+    const float q = t.var[k].at(dx, dy);
+    var[k] = fc.perspective ? q * w : q;
+  }
+
+  const MaterialBinding& mat = fc.materials[t.mesh];
+  glm::vec4 base(var[kVarColor], var[kVarColor + 1], var[kVarColor + 2], var[kVarColor + 3]);
+  UvFrame uv;
+  const bool shade = fc.options->shading != Shading::kNone;
+  if (mat.needs_uv_derivatives && (shade || mat.alpha_mask)) {
+    uv = uv_frame(fc, t, x, y, glm::vec2(var[kVarUv], var[kVarUv + 1]));
+    if (mat.base_color) base *= mat.base_color.sample(uv.uv, uv.dx, uv.dy);
+  }
+  // Alpha cutoff before anything is written: a discarded fragment leaves the
+  // z-buffer as it was.
+  if (mat.alpha_mask && !(base.a >= mat.material->alpha_cutoff)) return;
+  if (fc.options->depth_write) *zslot = z;
+  ++counters.shaded;
+
+  if (!fb.depth.empty()) {
+    // Eye depth along the view axis is w_clip for a perspective camera; an
+    // orthographic one interpolates -z_eye; with --ndc, the window depth
+    // (z_ndc + 1) / 2 of the OpenGL convention.
+    if (fc.options->ndc) {
+      const float z_plane = t.depth.at(dx, dy);
+      fb.depth[p] = fc.ndc_reversed ? 1.0f - z_plane : z_plane;
+    } else {
+      fb.depth[p] = fc.ortho ? var[kVarEyeDepth] : w;
+    }
+  }
+  if (!fb.id.empty()) fb.id[p] = t.id;
+  if (!fb.bary.empty()) {
+    fb.bary[2 * p] = var[kVarB1];
+    fb.bary[2 * p + 1] = var[kVarB2];
+  }
+  if (!fb.normal.empty()) {
+    const glm::vec3 n = safe_normalize(glm::vec3(var[kVarNormal], var[kVarNormal + 1], var[kVarNormal + 2]));
+    fb.normal[3 * p] = n.x;
+    fb.normal[3 * p + 1] = n.y;
+    fb.normal[3 * p + 2] = n.z;
+  }
+  if (!shade) return;  // visibility only: the colour target keeps the background
+  uint8_t* out = fb.color.data() + 4 * p;
+  if (fc.options->shading == Shading::kPbr) {
+    const glm::vec3 c = shade_material_pbr(mat, var, base, uv, t.back_facing, fc.lighting);
+    out[0] = encode_srgb8(c.r);
+    out[1] = encode_srgb8(c.g);
+    out[2] = encode_srgb8(c.b);
+    out[3] = 255;
+  } else {
+    shade_fragment(fc.options->shading, var, base, t.back_facing, t.flat_color, fc.lighting, out);
+  }
+}
+
+// The AOVs of a sample that passed, for the fast path's batch shading (the
+// colour comes from shade_batch): the same values fragment_after_depth writes.
+// (The id is written by the caller.)
+inline void fragment_aovs(const FrameContext& fc, const SetupTriangle& t, int x, int y) {
+  Framebuffer& fb = *fc.fb;
+  const size_t p = size_t(y) * size_t(fb.width) + size_t(x);
+  if (fb.depth.empty() && fb.bary.empty() && fb.normal.empty()) return;
+  const float dx = offset_x(t, x);
+  const float dy = offset_y(t, y);
+  const float w = 1.0f / t.inv_w.at(dx, dy);
+  auto var = [&](int k) {
+    const float q = t.var[k].at(dx, dy);
+    return fc.perspective ? q * w : q;
+  };
+  if (!fb.depth.empty()) {
+    if (fc.options->ndc) {
+      const float z_plane = t.depth.at(dx, dy);
+      fb.depth[p] = fc.ndc_reversed ? 1.0f - z_plane : z_plane;
+    } else {
+      fb.depth[p] = fc.ortho ? var(kVarEyeDepth) : w;
+    }
+  }
+  if (!fb.bary.empty()) {
+    fb.bary[2 * p] = var(kVarB1);
+    fb.bary[2 * p + 1] = var(kVarB2);
+  }
+  if (!fb.normal.empty()) {
+    const glm::vec3 n = safe_normalize(glm::vec3(var(kVarNormal), var(kVarNormal + 1), var(kVarNormal + 2)));
+    fb.normal[3 * p] = n.x;
+    fb.normal[3 * p + 1] = n.y;
+    fb.normal[3 * p + 2] = n.z;
+  }
+}
+
+// The reference path's whole fragment: overdraw, depth test against the
+// framebuffer's z-buffer, then fragment_after_depth.
+inline void process_fragment(const FrameContext& fc, const SetupTriangle& t, int x, int y,
+                             ThreadCounters& counters) {
+  Framebuffer& fb = *fc.fb;
+  const size_t p = size_t(y) * size_t(fb.width) + size_t(x);
+  ++counters.fragments;
+  if (!fb.overdraw.empty()) ++fb.overdraw[p];
+  const float z = sample_depth(t, offset_x(t, x), offset_y(t, y));
+  if (!depth_passes(fc.depth_func, z, fb.zbuffer[p])) return;
+  fragment_after_depth(fc, t, x, y, z, &fb.zbuffer[p], counters);
+}
+
+}  // namespace catmull::detail

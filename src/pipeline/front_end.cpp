@@ -1,0 +1,244 @@
+#include "pipeline/front_end.h"
+
+#include <algorithm>
+
+#include "catmull/camera.h"
+
+namespace catmull::detail {
+
+namespace {
+
+// Outcode bit for a vertex with a NaN or infinite position (input or clip
+// space): its triangles are dropped and counted.
+constexpr uint8_t kNonFinite = 0x80;
+
+// Base colour of a corner: vertex colour, else material, else 0.75 grey.
+glm::vec4 corner_base(const Mesh& mesh, uint32_t i) {
+  if (!mesh.colors.empty()) return mesh.colors[i];
+  if (mesh.material.base_color) return *mesh.material.base_color;
+  return glm::vec4(0.75f, 0.75f, 0.75f, 1.0f);
+}
+
+// Splits [0, n) into `parts` contiguous ranges; range k.
+inline uint64_t split(uint64_t n, int parts, int k) { return n * uint64_t(k) / uint64_t(parts); }
+
+}  // namespace
+
+RenderStats FrontEnd::stats() const {
+  RenderStats s;
+  for (const FrontEndChunk& c : chunks_) {
+    s.triangles_in += c.stats.triangles_in;
+    s.triangles_nonfinite += c.stats.triangles_nonfinite;
+    s.triangles_clipped += c.stats.triangles_clipped;
+    s.triangles_culled += c.stats.triangles_culled;
+    s.triangles_degenerate += c.stats.triangles_degenerate;
+    s.triangles_rasterized += c.stats.triangles_rasterized;
+  }
+  return s;
+}
+
+void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadPool& pool) {
+  const Scene& scene = *f.scene;
+  const RenderOptions& o = *f.options;
+  vertex_base_.resize(scene.meshes.size() + 1);
+  triangle_base_.resize(scene.meshes.size() + 1);
+  mesh_params_.resize(scene.meshes.size());
+  uint64_t nv = 0, nt = 0;
+  for (size_t m = 0; m < scene.meshes.size(); ++m) {
+    const Mesh& mesh = scene.meshes[m];
+    vertex_base_[m] = nv;
+    triangle_base_[m] = nt;
+    nv += mesh.positions.size();
+    nt += mesh.triangle_count();
+    SetupParams& sp = mesh_params_[m];
+    sp = f.params;
+    if (o.cull_single_sided && o.cull == CullMode::kNone && mesh.material.pbr && !mesh.material.double_sided)
+      sp.cull = CullMode::kBack;
+    sp.offset = mesh.polygon_offset;
+  }
+  vertex_base_.back() = nv;
+  triangle_base_.back() = nt;
+  clip_.resize(nv);
+  snapped_.resize(nv);
+  outcode_.resize(nv);
+
+  // ---- vertex stage: clip position, outcode and snapped window position of
+  // every vertex, once (a vertex is shared by ~6 triangles of a mesh).
+  pool.run(threads, [&](int k) {
+    const uint64_t first = split(nv, threads, k), last = split(nv, threads, k + 1);
+    size_t m = size_t(std::upper_bound(vertex_base_.begin(), vertex_base_.end(), first) - vertex_base_.begin()) - 1;
+    for (uint64_t g = first; g < last; ++g) {
+      while (g >= vertex_base_[m + 1]) ++m;
+      const glm::vec3& p = scene.meshes[m].positions[g - vertex_base_[m]];
+      const glm::vec4 c = o.ndc ? glm::vec4(p, 1.0f) : transform_to_clip(f.clip_from_world, p);
+      clip_[g] = c;
+      if (!is_finite(p) || !is_finite(c)) {
+        outcode_[g] = kNonFinite;
+        continue;
+      }
+      outcode_[g] = uint8_t(clip_outcode(c, f.planes));
+      if (outcode_[g] == 0) snapped_[g] = snap_vertex(c, f.params);
+    }
+  });
+
+  // ---- clip and setup, chunk by chunk.
+  chunks_.resize(size_t(chunk_count));
+  pool.run(threads, [&](int k) {
+    for (int c = k; c < chunk_count; c += threads)
+      setup_chunk(f, chunks_[size_t(c)], split(nt, chunk_count, c), split(nt, chunk_count, c + 1));
+  });
+}
+
+void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_t first, uint64_t last) const {
+  const Scene& scene = *f.scene;
+  const RenderOptions& o = *f.options;
+  const Lighting& lighting = f.fc->lighting;
+  const uint32_t mask = f.params.varying_mask;
+  auto needs = [&](int slot, int count) { return (mask >> slot) & ((1u << count) - 1); };
+  const bool need_normal = needs(kVarNormal, 3) || o.shading == Shading::kGouraud;
+  const bool need_color = needs(kVarColor, 4) != 0;
+  const bool need_face_n = need_normal || o.shading == Shading::kFlat;
+
+  chunk.triangles.clear();
+  chunk.stats = RenderStats{};
+  RenderStats& stats = chunk.stats;
+  stats.triangles_in = last - first;
+  if (first >= last) return;
+  size_t m = size_t(std::upper_bound(triangle_base_.begin(), triangle_base_.end(), first) - triangle_base_.begin()) - 1;
+
+  for (uint64_t g = first; g < last; ++g) {
+    while (g >= triangle_base_[m + 1]) ++m;
+    const Mesh& mesh = scene.meshes[m];
+    const SetupParams& sp = mesh_params_[m];
+    const uint64_t vb = vertex_base_[m];
+    const uint64_t t = g - triangle_base_[m];
+    const uint32_t* idx = &mesh.indices[3 * t];
+    const uint64_t gv[3] = {vb + idx[0], vb + idx[1], vb + idx[2]};
+    const uint8_t oc[3] = {outcode_[gv[0]], outcode_[gv[1]], outcode_[gv[2]]};
+    if ((oc[0] | oc[1] | oc[2]) & kNonFinite) {
+      ++stats.triangles_nonfinite;
+      continue;
+    }
+    if (oc[0] & oc[1] & oc[2]) {  // clip_triangle's kOutside
+      ++stats.triangles_clipped;
+      continue;
+    }
+    const bool inside = (oc[0] | oc[1] | oc[2]) == 0;
+
+    // A triangle inside every clip plane is decided from its snapped
+    // vertices before any varying is built: most small triangles end here.
+    TriangleGeometry geo;
+    bool swapped = false;
+    SnappedVertex s[3];
+    if (inside) {
+      for (int k = 0; k < 3; ++k) s[k] = snapped_[gv[k]];
+      const SetupResult sr = setup_geometry(s, sp, geo, swapped);
+      if (sr == SetupResult::kCulled) {
+        ++stats.triangles_culled;
+        continue;
+      }
+      if (sr == SetupResult::kDegenerate) {
+        ++stats.triangles_degenerate;
+        continue;
+      }
+      if (sr == SetupResult::kEmpty) continue;
+    }
+
+    // The corners' varyings (only the slots the frame needs).
+    const glm::vec3* p[3] = {&mesh.positions[idx[0]], &mesh.positions[idx[1]], &mesh.positions[idx[2]]};
+    // Face normal (counter-clockwise front), for meshes without normals and
+    // for flat and Gouraud shading. With --ndc the space is NDC, where z
+    // points away from the viewer, so the same winding gives the opposite sign.
+    glm::vec3 face_n(0.0f);
+    if (need_face_n) {
+      face_n = safe_normalize(glm::cross(*p[1] - *p[0], *p[2] - *p[0]));
+      if (o.ndc) face_n = -face_n;
+    }
+    ClipVertex cv[3];
+    for (int k = 0; k < 3; ++k) {
+      ClipVertex& c = cv[k];
+      c.clip = clip_[gv[k]];
+      if (!inside) std::fill(std::begin(c.var), std::end(c.var), 0.0f);  // clipping reads every slot
+      if (needs(kVarB1, 2)) {
+        c.var[kVarB1] = k == 1 ? 1.0f : 0.0f;
+        c.var[kVarB2] = k == 2 ? 1.0f : 0.0f;
+      }
+      const glm::vec3 n = need_normal ? (mesh.normals.empty() ? face_n : mesh.normals[idx[k]]) : glm::vec3(0.0f);
+      if (needs(kVarNormal, 3))
+        for (int i = 0; i < 3; ++i) c.var[kVarNormal + i] = n[i];
+      if (needs(kVarPosition, 3))
+        for (int i = 0; i < 3; ++i) c.var[kVarPosition + i] = (*p[k])[i];
+      if (need_color) {
+        const glm::vec4 base = corner_base(mesh, idx[k]);
+        glm::vec4 color = base;
+        if (o.shading == Shading::kGouraud) {
+          const glm::vec3 nn = safe_normalize(n);
+          const glm::vec3 v = lighting.view_dir(*p[k]);
+          // Per-vertex lighting cannot know the screen winding yet: face the
+          // normal towards the viewer as a back face's flip would.
+          const glm::vec3 nf = glm::dot(face_n, v) < 0.0f ? -nn : nn;
+          color = glm::vec4(blinn_phong(glm::vec3(base), nf, lighting.light_dir, v), base.a);
+        }
+        for (int i = 0; i < 4; ++i) c.var[kVarColor + i] = color[i];
+      }
+      if (needs(kVarUv, 2)) {
+        const glm::vec2 uv = mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[idx[k]];
+        c.var[kVarUv] = uv.x;
+        c.var[kVarUv + 1] = uv.y;
+      }
+      if (needs(kVarEyeDepth, 1)) c.var[kVarEyeDepth] = -transform_to_clip(f.eye_from_world, *p[k]).z;
+      if (needs(kVarTangent, 4)) {
+        const glm::vec4 tangent = mesh.tangents.empty() ? glm::vec4(0.0f) : mesh.tangents[idx[k]];
+        for (int i = 0; i < 4; ++i) c.var[kVarTangent + i] = tangent[i];
+      }
+    }
+    glm::vec4 flat_color(0.0f);
+    if (o.shading == Shading::kFlat) {
+      const glm::vec3 centroid = (*p[0] + *p[1] + *p[2]) / 3.0f;
+      const glm::vec4 base = (corner_base(mesh, idx[0]) + corner_base(mesh, idx[1]) +
+                              corner_base(mesh, idx[2])) / 3.0f;
+      const glm::vec3 v = lighting.view_dir(centroid);
+      const glm::vec3 n = glm::dot(face_n, v) < 0.0f ? -face_n : face_n;
+      flat_color = glm::vec4(blinn_phong(glm::vec3(base), n, lighting.light_dir, v), base.a);
+    }
+    const uint32_t id = uint32_t(g);
+
+    if (inside) {
+      SetupTriangle& st = chunk.triangles.emplace_back();
+      static_cast<TriangleGeometry&>(st) = geo;
+      const ClipVertex* v[3] = {&cv[0], &cv[1], &cv[2]};
+      setup_planes(s, v, swapped, sp, st);
+      st.id = id;
+      st.mesh = uint32_t(m);
+      st.flat_color = flat_color;
+      continue;
+    }
+
+    ClipVertex poly[kMaxClipVertices];
+    int count = 3;
+    const ClipResult cr = clip_triangle(cv, f.planes, poly, count);
+    ++stats.triangles_clipped;
+    if (cr == ClipResult::kOutside) continue;
+    const ClipVertex* verts = cr == ClipResult::kInside ? cv : poly;
+    for (int k = 1; k + 1 < count; ++k) {
+      SetupTriangle st;
+      const SetupResult sr = setup_triangle(verts[0], verts[k], verts[k + 1], sp, st);
+      if (sr == SetupResult::kCulled) {
+        ++stats.triangles_culled;
+        continue;
+      }
+      if (sr == SetupResult::kDegenerate) {
+        ++stats.triangles_degenerate;
+        continue;
+      }
+      if (sr == SetupResult::kEmpty) continue;
+      st.id = id;
+      st.mesh = uint32_t(m);
+      st.flat_color = flat_color;
+      chunk.triangles.push_back(st);
+    }
+  }
+  stats.triangles_rasterized = chunk.triangles.size();
+}
+
+}  // namespace catmull::detail

@@ -1,0 +1,82 @@
+// The front end of both paths: vertex stage, clipping and triangle setup,
+// parallel over chunks of triangles. Chunk c holds the set-up triangles of a
+// contiguous range of the scene's triangles, in submission order, so
+// reading the chunks in order is reading the scene in order, whatever the
+// thread count.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "catmull/limits.h"
+#include "catmull/renderer.h"
+#include "geometry/clip.h"
+#include "pipeline/fragment.h"
+#include "setup/triangle_setup.h"
+#include "threading/pool.h"
+
+namespace catmull::detail {
+
+// What the fast path's tiles read of a triangle until a sample passes the
+// depth test: one cache line, stored in the bins themselves so that a tile
+// walks its triangles as a sequential stream (the full SetupTriangle, five
+// times larger, is read only for the samples that are shaded).
+struct BinRecord {
+  int32_t x[3], y[3];                  // SetupTriangle::x, y
+  int16_t min_x, min_y, max_x, max_y;  // the bounding box (image sides are < 2^15)
+  Plane depth;
+  float depth_offset;
+  uint32_t id;
+  uint32_t mesh;
+  uint32_t index;  // of the SetupTriangle in its chunk
+  uint32_t unused;
+};
+static_assert(sizeof(BinRecord) == 64);
+static_assert(kMaxImageSide < (1 << 15));
+
+struct FrontEndChunk {
+  std::vector<SetupTriangle> triangles;  // capacity kept across frames
+  RenderStats stats;                     // the triangle counters of this chunk
+  // Fast path: bin b holds bin_items[bin_start[b] .. bin_start[b + 1]), the
+  // records of the triangles whose bounding box touches tile b, in order.
+  std::vector<uint32_t> bin_start;
+  std::vector<BinRecord> bin_items;
+};
+
+// Per-frame inputs of the front end.
+struct FrontEndFrame {
+  const Scene* scene = nullptr;
+  const RenderOptions* options = nullptr;
+  const FrameContext* fc = nullptr;
+  glm::mat4 clip_from_world{1.0f};
+  glm::mat4 eye_from_world{1.0f};
+  ClipPlanes planes;
+  SetupParams params;  // width, height, depth mode, interpolation, varying mask
+};
+
+class FrontEnd {
+ public:
+  // Runs the vertex stage and setup of the whole scene into chunks()
+  // (resized to `chunk_count`), on `threads` threads of `pool`.
+  void run(const FrontEndFrame& frame, int threads, int chunk_count, ThreadPool& pool);
+
+  std::vector<FrontEndChunk>& chunks() { return chunks_; }
+  RenderStats stats() const;  // summed over the chunks
+
+ private:
+  void setup_chunk(const FrontEndFrame& frame, FrontEndChunk& chunk, uint64_t first, uint64_t last) const;
+
+  // Per vertex of the flattened scene, reused across frames.
+  std::vector<glm::vec4> clip_;
+  std::vector<SnappedVertex> snapped_;
+  std::vector<uint8_t> outcode_;  // clip_outcode, or kNonFinite
+  // Per mesh.
+  std::vector<uint64_t> vertex_base_;
+  std::vector<uint64_t> triangle_base_;
+  std::vector<SetupParams> mesh_params_;
+  std::vector<FrontEndChunk> chunks_;
+};
+
+}  // namespace catmull::detail

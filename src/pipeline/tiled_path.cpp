@@ -1,0 +1,377 @@
+#include "pipeline/tiled_path.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+
+#include "catmull/limits.h"
+#include "raster/block_kernels.h"
+#include "raster/edge_function.h"
+#include "shading/shade_batch.h"
+
+namespace catmull::detail {
+
+namespace {
+
+constexpr int kTileBlocks = kTileSize / kBlockSize;  // blocks per tile side
+constexpr int kBlocksPerTile = kTileBlocks * kTileBlocks;
+static_assert(kTileSize % kBlockSize == 0);
+
+// The reduction of BlockEdge: an edge's per-pixel steps within a block are
+// dx, -dy (1/256-pixel units, |.| < 2^24 by limits.h), so a * jj + b * ii
+// stays below 7 * 2^25 and c, which only matters for an edge that crosses
+// the block, below that too: every term fits int32.
+static_assert(kWindowSpanFixed * 2 * (kBlockSize - 1) + 1 < (int64_t{1} << 30));
+
+// One edge of a triangle as a function of pixel indices (i, j):
+// E(i, j) = e00 + a * i + b * j, plus the fill-rule bias, >= 0 inside.
+struct PixelEdge {
+  int64_t e00;  // at pixel (0, 0), bias included
+  int64_t a;    // per pixel in x: -256 dy
+  int64_t b;    // per pixel in y: +256 dx
+  int32_t dx, dy;
+};
+
+PixelEdge pixel_edge(const BinRecord& t, int k) {
+  const int k1 = k == 2 ? 0 : k + 1;
+  const Edge e{t.x[k], t.y[k], int64_t(t.x[k1]) - t.x[k], int64_t(t.y[k1]) - t.y[k]};
+  PixelEdge p;
+  p.e00 = e.eval(sample_fixed(0), sample_fixed(0)) + (e.top_left() ? 0 : -1);
+  p.a = -e.dy * kSubpixelScale;
+  p.b = e.dx * kSubpixelScale;
+  p.dx = int32_t(e.dx);
+  p.dy = int32_t(e.dy);
+  return p;
+}
+
+// Smallest and largest of e0 + a * i + b * j over i in [0, w], j in [0, h].
+inline int64_t edge_min(int64_t e0, int64_t a, int64_t b, int w, int h) {
+  return e0 + std::min<int64_t>(0, a * w) + std::min<int64_t>(0, b * h);
+}
+inline int64_t edge_max(int64_t e0, int64_t a, int64_t b, int w, int h) {
+  return e0 + std::max<int64_t>(0, a * w) + std::max<int64_t>(0, b * h);
+}
+
+// Bits set in m (std::popcount compiles to a library call on baseline x86-64).
+inline int bit_count(uint64_t m) {
+  m = m - ((m >> 1) & 0x5555555555555555ull);
+  m = (m & 0x3333333333333333ull) + ((m >> 2) & 0x3333333333333333ull);
+  m = (m + (m >> 4)) & 0x0f0f0f0f0f0f0f0full;
+  return int((m * 0x0101010101010101ull) >> 56);
+}
+
+// Pixels of a block that lie in the image: `cols` columns and `rows` rows.
+inline uint64_t valid_mask(int cols, int rows) {
+  const uint64_t row = (uint64_t{1} << cols) - 1;
+  uint64_t m = 0;
+  for (int r = 0; r < rows; ++r) m |= row << (8 * r);
+  return m;
+}
+
+// The triangle's depth (plane + offset, clamped) over a rectangle of pixel
+// centres, widened by more than the float rounding of sample_depth, so that
+// every sample's depth lies inside [lo, hi].
+struct DepthBounds {
+  float lo, hi;
+};
+inline DepthBounds depth_bounds(const BinRecord& t, int x0, int y0, int w, int h) {
+  const Plane& pl = t.depth;
+  const double dx0 = double(sample_fixed(x0) - t.x[0]) / kSubpixelScale;
+  const double dy0 = double(sample_fixed(y0) - t.y[0]) / kSubpixelScale;
+  const double ax = double(pl.dvdx) * dx0, axw = double(pl.dvdx) * (dx0 + w);
+  const double by = double(pl.dvdy) * dy0, byh = double(pl.dvdy) * (dy0 + h);
+  double lo = double(pl.v0) + std::min(ax, axw) + std::min(by, byh) + t.depth_offset;
+  double hi = double(pl.v0) + std::max(ax, axw) + std::max(by, byh) + t.depth_offset;
+  const double mag = std::fabs(pl.v0) + std::max(std::fabs(ax), std::fabs(axw)) +
+                     std::max(std::fabs(by), std::fabs(byh)) + std::fabs(t.depth_offset);
+  const double margin = mag * 0x1p-20 + 0x1p-126;
+  lo = std::clamp(lo - margin, 0.0, 1.0);
+  hi = std::clamp(hi + margin, 0.0, 1.0);
+  if (!std::isfinite(mag)) return {NAN, NAN};  // never rejects
+  return {float(lo), float(hi)};
+}
+
+// True when no sample of depth in [b.lo, b.hi] can pass `func` against
+// stored depths in [smin, smax].
+inline bool hiz_rejects(DepthFunc func, DepthBounds b, float smin, float smax) {
+  switch (func) {
+    case DepthFunc::kNever: return true;
+    case DepthFunc::kLess: return b.lo >= smax;
+    case DepthFunc::kLEqual: return b.lo > smax;
+    case DepthFunc::kEqual: return b.hi < smin || b.lo > smax;
+    case DepthFunc::kGreater: return b.hi <= smin;
+    case DepthFunc::kGEqual: return b.hi < smin;
+    case DepthFunc::kAlways: return false;
+  }
+  return false;
+}
+
+}  // namespace
+
+struct TiledPath::TileState {
+  alignas(64) float z[kTileSize * kTileSize];  // block-linear: block b at z + 64 b
+  float zmin[kBlocksPerTile], zmax[kBlocksPerTile];
+  uint64_t valid[kBlocksPerTile];
+  float tile_min = 0.0f, tile_max = 0.0f;
+  bool range_dirty = false;
+  // Batch shading scratch.
+  float dx[kBlockPixels], dy[kBlockPixels];
+  uint32_t rgba[kBlockPixels];
+};
+
+TiledPath::TiledPath() = default;
+TiledPath::~TiledPath() = default;
+
+void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, int threads, ThreadPool& pool) {
+  width_ = width;
+  height_ = height;
+  tiles_x_ = (width + kTileSize - 1) / kTileSize;
+  tiles_y_ = (height + kTileSize - 1) / kTileSize;
+  const size_t tiles = size_t(tiles_x_) * size_t(tiles_y_);
+  const int n = int(chunks.size());
+  pool.run(threads, [&](int k) {
+    for (int c = k; c < n; c += threads) {
+      FrontEndChunk& ch = chunks[size_t(c)];
+      ch.bin_start.assign(tiles + 1, 0);
+      // Count, prefix-sum, fill: each bin lists its triangles in order.
+      for (const SetupTriangle& t : ch.triangles) {
+        for (int ty = t.min_y / kTileSize; ty <= t.max_y / kTileSize; ++ty)
+          for (int tx = t.min_x / kTileSize; tx <= t.max_x / kTileSize; ++tx)
+            ++ch.bin_start[size_t(ty) * size_t(tiles_x_) + size_t(tx) + 1];
+      }
+      for (size_t b = 0; b < tiles; ++b) ch.bin_start[b + 1] += ch.bin_start[b];
+      ch.bin_items.resize(ch.bin_start[tiles]);
+      // Fill from a running cursor per tile (bin_start shifted by one).
+      for (size_t b = tiles; b > 0; --b) ch.bin_start[b] = ch.bin_start[b - 1];
+      ch.bin_start[0] = 0;
+      for (uint32_t i = 0; i < uint32_t(ch.triangles.size()); ++i) {
+        const SetupTriangle& t = ch.triangles[i];
+        BinRecord r;
+        for (int v = 0; v < 3; ++v) r.x[v] = t.x[v], r.y[v] = t.y[v];
+        r.min_x = int16_t(t.min_x);
+        r.min_y = int16_t(t.min_y);
+        r.max_x = int16_t(t.max_x);
+        r.max_y = int16_t(t.max_y);
+        r.depth = t.depth;
+        r.depth_offset = t.depth_offset;
+        r.id = t.id;
+        r.mesh = t.mesh;
+        r.index = i;
+        r.unused = 0;
+        for (int ty = t.min_y / kTileSize; ty <= t.max_y / kTileSize; ++ty)
+          for (int tx = t.min_x / kTileSize; tx <= t.max_x / kTileSize; ++tx)
+            ch.bin_items[ch.bin_start[size_t(ty) * size_t(tiles_x_) + size_t(tx) + 1]++] = r;
+      }
+    }
+  });
+}
+
+void TiledPath::raster(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int threads,
+                       ThreadPool& pool, std::vector<ThreadCounters>& counters) {
+  while (int(states_.size()) < threads) states_.push_back(std::make_unique<TileState>());
+  next_tile_.store(0);
+  const int tiles = tiles_x_ * tiles_y_;
+  pool.run(threads, [&](int k) {
+    TileState& ts = *states_[size_t(k)];
+    for (int tile = next_tile_.fetch_add(1); tile < tiles; tile = next_tile_.fetch_add(1))
+      raster_tile(fc, chunks, tile, ts, counters[size_t(k)]);
+  });
+}
+
+void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int tile,
+                            TileState& ts, ThreadCounters& counters) const {
+  size_t total = 0;
+  for (const FrontEndChunk& ch : chunks) total += ch.bin_start[size_t(tile) + 1] - ch.bin_start[size_t(tile)];
+  if (total == 0) return;  // the framebuffer keeps its clear values
+
+  Framebuffer& fb = *fc.fb;
+  const RenderOptions& o = *fc.options;
+  const int tx0 = (tile % tiles_x_) * kTileSize;
+  const int ty0 = (tile / tiles_x_) * kTileSize;
+  const int tw = std::min(kTileSize, width_ - tx0);
+  const int th = std::min(kTileSize, height_ - ty0);
+  const int nbx = (tw + kBlockSize - 1) / kBlockSize;
+  const int nby = (th + kBlockSize - 1) / kBlockSize;
+
+  // The tile's depths start as the framebuffer's (its clear value).
+  const float clear = fb.zbuffer[size_t(ty0) * size_t(width_) + size_t(tx0)];
+  std::fill(std::begin(ts.z), std::end(ts.z), clear);
+  for (int b = 0; b < kBlocksPerTile; ++b) {
+    const int bx = b % kTileBlocks, by = b / kTileBlocks;
+    const int cols = std::clamp(tw - bx * kBlockSize, 0, kBlockSize);
+    const int rows = std::clamp(th - by * kBlockSize, 0, kBlockSize);
+    ts.valid[b] = valid_mask(cols, rows);
+    ts.zmin[b] = ts.zmax[b] = clear;
+  }
+  ts.tile_min = ts.tile_max = clear;
+  ts.range_dirty = false;
+
+  // Hierarchical Z cannot skip samples whose coverage must be counted per
+  // pixel (the overdraw AOV counts every covered sample, at any depth).
+  const bool hiz = fb.overdraw.empty();
+  const DepthFunc func = fc.depth_func;
+  const bool shade = o.shading != Shading::kNone;
+  const uint64_t full_tile_pixels = uint64_t(tw) * uint64_t(th);
+
+  for (const FrontEndChunk& ch : chunks) {
+    const BinRecord* it = ch.bin_items.data() + ch.bin_start[size_t(tile)];
+    const BinRecord* end = ch.bin_items.data() + ch.bin_start[size_t(tile) + 1];
+    for (; it != end; ++it) {
+      const BinRecord& t = *it;
+      const MaterialBinding& mat = fc.materials[t.mesh];
+      const PixelEdge e[3] = {pixel_edge(t, 0), pixel_edge(t, 1), pixel_edge(t, 2)};
+
+      // Whole-tile tests: every edge inside, and the tile's depth range.
+      bool tile_inside = hiz && t.min_x <= tx0 && t.max_x >= tx0 + tw - 1 && t.min_y <= ty0 &&
+                         t.max_y >= ty0 + th - 1;
+      for (int k = 0; k < 3 && tile_inside; ++k) {
+        const PixelEdge& pe = e[k];
+        const int64_t e0 = pe.e00 + pe.a * tx0 + pe.b * ty0;
+        tile_inside &= edge_min(e0, pe.a, pe.b, tw - 1, th - 1) >= 0;
+      }
+      if (tile_inside) {
+        if (ts.range_dirty) {
+          ts.tile_min = INFINITY;
+          ts.tile_max = -INFINITY;
+          for (int by = 0; by < nby; ++by)
+            for (int bx = 0; bx < nbx; ++bx) {
+              ts.tile_min = std::min(ts.tile_min, ts.zmin[by * kTileBlocks + bx]);
+              ts.tile_max = std::max(ts.tile_max, ts.zmax[by * kTileBlocks + bx]);
+            }
+          ts.range_dirty = false;
+        }
+        if (hiz_rejects(func, depth_bounds(t, tx0, ty0, tw - 1, th - 1), ts.tile_min, ts.tile_max)) {
+          counters.fragments += full_tile_pixels;
+          continue;
+        }
+      }
+
+      // Blocks of the tile that the bounding box touches.
+      const int bx_lo = (std::max<int>(t.min_x, tx0) - tx0) / kBlockSize;
+      const int bx_hi = (std::min<int>(t.max_x, tx0 + tw - 1) - tx0) / kBlockSize;
+      const int by_lo = (std::max<int>(t.min_y, ty0) - ty0) / kBlockSize;
+      const int by_hi = (std::min<int>(t.max_y, ty0 + th - 1) - ty0) / kBlockSize;
+      // Batch shading: the built-in shaders of untextured materials, or no
+      // colour at all; textures, alpha cutoff and PBR go sample by sample.
+      const bool batch = !mat.alpha_mask && (!shade || (can_shade_batch(o.shading) && !mat.base_color));
+      const bool kernel_writes = o.depth_write && batch;
+
+      // The full record, read only once a sample is to be shaded.
+      const SetupTriangle& full = ch.triangles[t.index];
+      const bool need_full = shade || !fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty();
+      ShadeBatch sb;
+      sb.tri = &full;
+      sb.mode = o.shading;
+      sb.perspective = fc.perspective;
+      sb.lighting = &fc.lighting;
+
+      for (int by = by_lo; by <= by_hi; ++by) {
+        const int y0 = ty0 + by * kBlockSize;
+        for (int bx = bx_lo; bx <= bx_hi; ++bx) {
+          const int b = by * kTileBlocks + bx;
+          const int x0 = tx0 + bx * kBlockSize;
+          BlockEdge crossing[3];
+          int crossing_count = 0;
+          bool outside = false;
+          for (const PixelEdge& pe : e) {
+            const int64_t e0 = pe.e00 + pe.a * x0 + pe.b * y0;
+            if (edge_max(e0, pe.a, pe.b, kBlockSize - 1, kBlockSize - 1) < 0) {
+              outside = true;
+              break;
+            }
+            if (edge_min(e0, pe.a, pe.b, kBlockSize - 1, kBlockSize - 1) >= 0) continue;
+            // Inside iff e0 + 256 (dx jj - dy ii) >= 0, i.e.
+            // dx jj - dy ii >= ceil(-e0 / 256).
+            const int64_t threshold = ceil_div64(-e0, kSubpixelScale);
+            crossing[crossing_count++] = BlockEdge{pe.dx, -pe.dy, int32_t(-threshold)};
+          }
+          if (outside) continue;
+          uint64_t cover = ts.valid[b];
+          if (crossing_count) cover &= block_coverage(crossing, crossing_count);
+          if (cover == 0) continue;
+          counters.fragments += uint64_t(bit_count(cover));
+          if (!fb.overdraw.empty()) {
+            for (uint64_t m = cover; m; m &= m - 1) {
+              const int p = std::countr_zero(m);
+              ++fb.overdraw[size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize)];
+            }
+          }
+          if (hiz && hiz_rejects(func, depth_bounds(t, x0, y0, kBlockSize - 1, kBlockSize - 1), ts.zmin[b],
+                                 ts.zmax[b]))
+            continue;
+
+          float* zb = ts.z + size_t(b) * kBlockPixels;
+          BlockDepth args;
+          args.v0 = t.depth.v0;
+          args.dvdx = t.depth.dvdx;
+          args.dvdy = t.depth.dvdy;
+          args.offset = t.depth_offset;
+          args.fx = int32_t(sample_fixed(x0) - t.x[0]);
+          args.fy = int32_t(sample_fixed(y0) - t.y[0]);
+          args.func = func;
+          args.write = kernel_writes;
+          float range[2];
+          const uint64_t pass = block_depth(args, cover, zb, range);
+          if (pass == 0) continue;
+          if (kernel_writes) {
+            ts.zmin[b] = range[0];
+            ts.zmax[b] = range[1];
+            ts.range_dirty = true;
+          }
+
+          if (batch) {
+            if (!fb.id.empty()) {
+              for (uint64_t m = pass; m; m &= m - 1) {
+                const int p = std::countr_zero(m);
+                fb.id[size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize)] = t.id;
+              }
+            }
+            counters.shaded += uint64_t(bit_count(pass));
+            if (!need_full) continue;
+            int n = 0;
+            for (uint64_t m = pass; m; m &= m - 1) {
+              const int p = std::countr_zero(m);
+              const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
+              fragment_aovs(fc, full, x, y);
+              ts.dx[n] = offset_x(full, x);
+              ts.dy[n] = offset_y(full, y);
+              ++n;
+            }
+            if (!shade) continue;
+            shade_batch(sb, ts.dx, ts.dy, n, ts.rgba);
+            n = 0;
+            for (uint64_t m = pass; m; m &= m - 1) {
+              const int p = std::countr_zero(m);
+              const size_t px = size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize);
+              std::memcpy(fb.color.data() + 4 * px, &ts.rgba[n++], 4);
+            }
+          } else {
+            for (uint64_t m = pass; m; m &= m - 1) {
+              const int p = std::countr_zero(m);
+              const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
+              const float z = sample_depth(full, offset_x(full, x), offset_y(full, y));
+              fragment_after_depth(fc, full, x, y, z, zb + p, counters);
+            }
+            if (o.depth_write) {
+              block_depth_range(zb, range);
+              ts.zmin[b] = range[0];
+              ts.zmax[b] = range[1];
+              ts.range_dirty = true;
+            }
+          }
+        }
+      }
+    }
+  }
+
+  // Depths back to the framebuffer, row by row.
+  for (int y = 0; y < th; ++y) {
+    float* row = fb.zbuffer.data() + size_t(ty0 + y) * size_t(width_) + size_t(tx0);
+    const int by = y / kBlockSize, r = y % kBlockSize;
+    for (int x = 0; x < tw; ++x)
+      row[x] = ts.z[size_t(by * kTileBlocks + x / kBlockSize) * kBlockPixels + size_t(r * kBlockSize + x % kBlockSize)];
+  }
+}
+
+}  // namespace catmull::detail

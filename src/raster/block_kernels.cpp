@@ -1,0 +1,172 @@
+// Highway kernels of block_kernels.h, compiled once per SIMD target.
+// Integer coverage is exact; the depth plane is evaluated as Plane::at does
+// it ((v0 + dvdx dx) + dvdy dy in float32, no fused multiply-add), so every
+// target gives the reference path's values bit for bit.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "raster/block_kernels.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "raster/block_kernels.h"
+
+#ifndef CATMULL_BLOCK_KERNELS_TABLES
+#define CATMULL_BLOCK_KERNELS_TABLES
+namespace catmull::detail {
+namespace {
+// Column and row of each pixel of a block, as int32 lanes.
+struct BlockLanes {
+  alignas(64) int32_t column[kBlockPixels];
+  alignas(64) int32_t row[kBlockPixels];
+  BlockLanes() {
+    for (int p = 0; p < kBlockPixels; ++p) {
+      column[p] = p % kBlockSize;
+      row[p] = p / kBlockSize;
+    }
+  }
+};
+const BlockLanes kLanes;
+}  // namespace
+}  // namespace catmull::detail
+#endif
+
+HWY_BEFORE_NAMESPACE();
+namespace catmull::detail {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+template <class D, class M>
+HWY_INLINE uint64_t mask_bits(D d, M m) {
+  uint8_t bytes[8] = {};
+  hn::StoreMaskBits(d, m, bytes);
+  uint64_t bits = 0;
+  std::memcpy(&bits, bytes, sizeof(bits));
+  return bits & ((hn::Lanes(d) >= 64) ? ~uint64_t{0} : ((uint64_t{1} << hn::Lanes(d)) - 1));
+}
+
+template <class D>
+HWY_INLINE hn::Mask<D> bits_mask(D d, uint64_t bits) {
+  uint8_t bytes[8];
+  std::memcpy(bytes, &bits, sizeof(bytes));
+  return hn::LoadMaskBits(d, bytes);
+}
+
+uint64_t BlockCoverage(const BlockEdge* edges, int count) {
+  const hn::ScalableTag<int32_t> d;
+  const size_t n = hn::Lanes(d);
+  const auto minus_one = hn::Set(d, -1);
+  uint64_t bits = 0;
+  for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
+    const auto ii = hn::Load(d, kLanes.column + v);
+    const auto jj = hn::Load(d, kLanes.row + v);
+    auto e = hn::Add(hn::Add(hn::Mul(hn::Set(d, edges[0].a), jj), hn::Mul(hn::Set(d, edges[0].b), ii)),
+                     hn::Set(d, edges[0].c));
+    auto inside = hn::Gt(e, minus_one);
+    for (int k = 1; k < count; ++k) {
+      e = hn::Add(hn::Add(hn::Mul(hn::Set(d, edges[k].a), jj), hn::Mul(hn::Set(d, edges[k].b), ii)),
+                  hn::Set(d, edges[k].c));
+      inside = hn::And(inside, hn::Gt(e, minus_one));
+    }
+    bits |= mask_bits(d, inside) << v;
+  }
+  return bits;
+}
+
+template <class D>
+HWY_INLINE void range_of(D d, const float* z, float zrange[2]) {
+  const size_t n = hn::Lanes(d);
+  const auto inf = hn::Set(d, INFINITY);
+  const auto ninf = hn::Set(d, -INFINITY);
+  auto lo = inf, hi = ninf;
+  for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
+    const auto s = hn::Load(d, z + v);
+    const auto nan = hn::IsNaN(s);
+    lo = hn::Min(lo, hn::IfThenElse(nan, ninf, s));
+    hi = hn::Max(hi, hn::IfThenElse(nan, inf, s));
+  }
+  zrange[0] = hn::GetLane(hn::MinOfLanes(d, lo));
+  zrange[1] = hn::GetLane(hn::MaxOfLanes(d, hi));
+}
+
+void BlockDepthRange(const float* z, float zrange[2]) {
+  const hn::ScalableTag<float> d;
+  range_of(d, z, zrange);
+}
+
+template <DepthFunc kFunc>
+HWY_INLINE uint64_t depth_test(const BlockDepth& a, uint64_t cover, float* z, float zrange[2]) {
+  const hn::ScalableTag<float> df;
+  const hn::RebindToSigned<decltype(df)> di;
+  const size_t n = hn::Lanes(df);
+  const auto scale = hn::Set(df, 1.0f / 256.0f);
+  const auto v0 = hn::Set(df, a.v0), dvdx = hn::Set(df, a.dvdx), dvdy = hn::Set(df, a.dvdy);
+  const auto offset = hn::Set(df, a.offset);
+  const auto zero = hn::Zero(df), one = hn::Set(df, 1.0f);
+  const auto fx = hn::Set(di, a.fx), fy = hn::Set(di, a.fy), step = hn::Set(di, 256);
+  uint64_t pass_bits = 0;
+  for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
+    const uint64_t lane_bits = (cover >> v) & ((n >= 64) ? ~uint64_t{0} : ((uint64_t{1} << n) - 1));
+    if (lane_bits == 0) continue;
+    const auto covered = bits_mask(df, lane_bits);
+    const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(hn::Load(di, kLanes.column + v), step))), scale);
+    const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(hn::Load(di, kLanes.row + v), step))), scale);
+    auto zs = hn::Add(hn::Add(v0, hn::Mul(dvdx, dx)), hn::Mul(dvdy, dy));
+    zs = hn::Add(zs, offset);
+    // std::clamp(z, 0, 1): z < 0 ? 0 : (1 < z ? 1 : z), NaN passing through.
+    zs = hn::IfThenElse(hn::Lt(zs, zero), zero, hn::IfThenElse(hn::Lt(one, zs), one, zs));
+    const auto stored = hn::Load(df, z + v);
+    hn::Mask<decltype(df)> ok;
+    if constexpr (kFunc == DepthFunc::kLess) ok = hn::Lt(zs, stored);
+    else if constexpr (kFunc == DepthFunc::kLEqual) ok = hn::Le(zs, stored);
+    else if constexpr (kFunc == DepthFunc::kEqual) ok = hn::Eq(zs, stored);
+    else if constexpr (kFunc == DepthFunc::kGreater) ok = hn::Gt(zs, stored);
+    else if constexpr (kFunc == DepthFunc::kGEqual) ok = hn::Ge(zs, stored);
+    else ok = hn::Eq(zero, zero);  // kAlways
+    const auto pass = hn::And(covered, ok);
+    const uint64_t bits = mask_bits(df, pass);
+    if (bits == 0) continue;
+    pass_bits |= bits << v;
+    if (a.write) hn::Store(hn::IfThenElse(pass, zs, stored), df, z + v);
+  }
+  if (a.write && pass_bits) range_of(df, z, zrange);
+  return pass_bits;
+}
+
+uint64_t BlockDepthTest(const BlockDepth& a, uint64_t cover, float* z, float zrange[2]) {
+  switch (a.func) {
+    case DepthFunc::kNever: return 0;
+    case DepthFunc::kLess: return depth_test<DepthFunc::kLess>(a, cover, z, zrange);
+    case DepthFunc::kLEqual: return depth_test<DepthFunc::kLEqual>(a, cover, z, zrange);
+    case DepthFunc::kEqual: return depth_test<DepthFunc::kEqual>(a, cover, z, zrange);
+    case DepthFunc::kGreater: return depth_test<DepthFunc::kGreater>(a, cover, z, zrange);
+    case DepthFunc::kGEqual: return depth_test<DepthFunc::kGEqual>(a, cover, z, zrange);
+    case DepthFunc::kAlways: return depth_test<DepthFunc::kAlways>(a, cover, z, zrange);
+  }
+  return 0;
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace catmull::detail
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace catmull::detail {
+
+HWY_EXPORT(BlockCoverage);
+HWY_EXPORT(BlockDepthTest);
+HWY_EXPORT(BlockDepthRange);
+
+uint64_t block_coverage(const BlockEdge* edges, int count) {
+  return HWY_DYNAMIC_DISPATCH(BlockCoverage)(edges, count);
+}
+
+uint64_t block_depth(const BlockDepth& args, uint64_t cover, float* z, float zrange[2]) {
+  return HWY_DYNAMIC_DISPATCH(BlockDepthTest)(args, cover, z, zrange);
+}
+
+void block_depth_range(const float* z, float zrange[2]) { HWY_DYNAMIC_DISPATCH(BlockDepthRange)(z, zrange); }
+
+}  // namespace catmull::detail
+#endif

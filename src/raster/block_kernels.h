@@ -1,0 +1,46 @@
+// The fast path's per-block kernels (Google Highway, runtime dispatch): the
+// coverage of an 8x8 pixel block by a triangle's edges, and the depth test
+// of the covered samples against the block's stored depths. A block's 64
+// pixels are numbered p = 8 * row + column; bit p of a mask is pixel p.
+#pragma once
+
+#include <cstdint>
+
+#include "catmull/options.h"
+
+namespace catmull::detail {
+
+inline constexpr int kBlockSize = 8;
+inline constexpr int kBlockPixels = kBlockSize * kBlockSize;
+
+// One edge that crosses a block, reduced to 32 bits: pixel (column ii, row
+// jj) of the block is inside iff a * jj + b * ii + c >= 0. The tiled
+// rasterizer derives a, b, c exactly from the 64-bit edge function (see
+// tiled_raster.cpp); every term stays below 2^31 in magnitude.
+struct BlockEdge {
+  int32_t a, b, c;
+};
+
+// Pixels of the block inside all `count` (1..3) edges.
+uint64_t block_coverage(const BlockEdge* edges, int count);
+
+struct BlockDepth {
+  // The depth plane and polygon offset of SetupTriangle (sample_depth).
+  float v0, dvdx, dvdy, offset;
+  // Offsets from snapped vertex 0 of the block's pixel (0, 0) sample, in
+  // 1/256 pixel: sample_fixed(x0) - x[0] and sample_fixed(y0) - y[0].
+  int32_t fx, fy;
+  DepthFunc func;
+  bool write;  // store the depth of passing samples
+};
+
+// Depth test of the samples in `cover` against z[0..63] (the block's stored
+// depths, 64-byte aligned); returns the samples that pass and, with
+// args.write, stores their depth. zrange[0..1] receives the stored min and
+// max after the call (NaN counts as -inf for the min and +inf for the max).
+uint64_t block_depth(const BlockDepth& args, uint64_t cover, float* z, float zrange[2]);
+
+// Min and max of z[0..63] (64-byte aligned), NaN as in block_depth.
+void block_depth_range(const float* z, float zrange[2]);
+
+}  // namespace catmull::detail

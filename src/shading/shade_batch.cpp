@@ -1,0 +1,388 @@
+// SIMD shading of many fragments of one triangle (shade_batch.h), with
+// Google Highway's runtime dispatch: foreach_target.h compiles the part
+// between HWY_BEFORE_NAMESPACE and HWY_AFTER_NAMESPACE once per target
+// (HWY_COMPILE_ALL_ATTAINABLE: EMU128 included), and shade_batch picks the
+// best one the CPU has, or the one catmull::set_simd_target chose.
+//
+// Bit-identical to the scalar path: every operation below is the IEEE
+// float operation the scalar code performs, in the same order (Plane::at,
+// 1 / (1/w), q * w, glm's dot as (x*x + y*y) + z*z, division by sqrt, the
+// squarings of blinn_phong and phong), with no fused multiply-add and no
+// approximate reciprocal or square root; comparisons keep the scalar NaN
+// behaviour (std::max(x, 0) returns x unless x < 0; clamps send NaN to 0).
+// The sRGB encode reproduces encode_srgb8's table lookup with gathers.
+#include "shading/shade_batch.h"
+
+#include <algorithm>
+#include <cstring>
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "shading/shade_batch.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+#ifndef CATMULL_SHADE_BATCH_TYPES_
+#define CATMULL_SHADE_BATCH_TYPES_
+namespace catmull::detail {
+
+// encode_srgb8 (shading.h) for the kernels. Its code for a clamped c in
+// [0, 1] is the number of its thresholds t[k] <= c (they increase, and the
+// bucket lookup then the ++code loop count exactly those), i.e. the number
+// of k with bits(t[k]) <= bits(c), since the bit patterns of non-negative
+// floats are in the order of their values. The kernels count them with one
+// gather per value from a table indexed by the top bits of bits(c) (buckets
+// of 2^15 float steps, 1/256 of a binade): each bucket holds at most one
+// threshold, so an entry is the count at the bucket's start plus the offset
+// at which that threshold (if any) adds one. Setup checks the property and
+// falls back to encode_srgb8's own bucket + threshold walk (with gathers)
+// if it ever failed.
+struct SrgbTables {
+  static constexpr int kShift = 15;
+  static constexpr int kMaxEntries = 4096;
+  bool one_gather = false;     // the table below is valid
+  int32_t first = 0;           // bucket of entry 0; values below it encode to 0
+  int32_t entry[kMaxEntries];  // count | (offset - 1) << 8, offset 2^15 when no threshold
+  // The general walk (one_gather false).
+  const float* threshold = nullptr;  // 256 floats
+  int32_t bucket[4097];
+  int steps = 0;  // the most threshold steps any value needs after its bucket
+};
+
+// What the kernels read besides the fragment offsets, once per batch.
+struct BatchContext {
+  const SetupTriangle* tri;
+  glm::vec3 light_dir;
+  glm::vec3 eye;
+  glm::vec3 half_inf;  // eye at infinity: H = safe_normalize(L + L), the same for all
+  float normal_sign;   // -0.0f on back faces (n = -n flips the sign bit), else +0.0f
+  const SrgbTables* srgb;
+};
+
+enum class BatchKind { kColor, kBlinn, kPhong, kNormal };
+
+}  // namespace catmull::detail
+#endif  // CATMULL_SHADE_BATCH_TYPES_
+
+HWY_BEFORE_NAMESPACE();
+namespace catmull::detail::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using DF = hn::ScalableTag<float>;
+using DI = hn::RebindToSigned<DF>;
+using DU = hn::RebindToUnsigned<DF>;
+using VF = hn::Vec<DF>;
+using VI = hn::Vec<DI>;
+
+struct V3 {
+  VF x, y, z;
+};
+
+HWY_INLINE V3 Broadcast(DF d, const glm::vec3& v) {
+  return {hn::Set(d, v.x), hn::Set(d, v.y), hn::Set(d, v.z)};
+}
+
+// Plane::at: (v0 + dvdx * dx) + dvdy * dy.
+HWY_INLINE VF PlaneAt(DF d, const Plane& p, VF dx, VF dy) {
+  const VF a = hn::Mul(hn::Set(d, p.dvdx), dx);
+  const VF b = hn::Mul(hn::Set(d, p.dvdy), dy);
+  return hn::Add(hn::Add(hn::Set(d, p.v0), a), b);
+}
+
+// glm::dot: (a.x * b.x + a.y * b.y) + a.z * b.z.
+HWY_INLINE VF Dot(const V3& a, const V3& b) {
+  return hn::Add(hn::Add(hn::Mul(a.x, b.x), hn::Mul(a.y, b.y)), hn::Mul(a.z, b.z));
+}
+
+HWY_INLINE V3 Add3(const V3& a, const V3& b) {
+  return {hn::Add(a.x, b.x), hn::Add(a.y, b.y), hn::Add(a.z, b.z)};
+}
+
+// std::max(x, 0.0f): x unless x < 0 (NaN and -0 pass through).
+HWY_INLINE VF MaxZero(DF d, VF x) { return hn::IfThenElse(hn::Lt(x, hn::Zero(d)), hn::Zero(d), x); }
+
+// safe_normalize: v / sqrt(len2), or 0 unless 0 < len2 < inf.
+HWY_INLINE V3 SafeNormalize(DF d, const V3& v) {
+  const VF len2 = Dot(v, v);
+  const auto ok = hn::And(hn::Lt(hn::Zero(d), len2), hn::Lt(len2, hn::Inf(d)));
+  const VF len = hn::Sqrt(len2);
+  return {hn::IfThenElseZero(ok, hn::Div(v.x, len)), hn::IfThenElseZero(ok, hn::Div(v.y, len)),
+          hn::IfThenElseZero(ok, hn::Div(v.z, len))};
+}
+
+// Lighting::view_dir for a finite eye: (eye - p) / length, or L when the
+// length is not > 0.
+HWY_INLINE V3 ViewDir(DF d, const BatchContext& c, const V3& p) {
+  const V3 v = {hn::Sub(hn::Set(d, c.eye.x), p.x), hn::Sub(hn::Set(d, c.eye.y), p.y),
+                hn::Sub(hn::Set(d, c.eye.z), p.z)};
+  const VF len = hn::Sqrt(Dot(v, v));
+  const auto ok = hn::Gt(len, hn::Zero(d));
+  return {hn::IfThenElse(ok, hn::Div(v.x, len), hn::Set(d, c.light_dir.x)),
+          hn::IfThenElse(ok, hn::Div(v.y, len), hn::Set(d, c.light_dir.y)),
+          hn::IfThenElse(ok, hn::Div(v.z, len), hn::Set(d, c.light_dir.z))};
+}
+
+// x > 0 ? (x < 1 ? x : 1) : 0, NaN -> 0.
+HWY_INLINE VF Clamp01(DF d, VF x) {
+  const VF one = hn::Set(d, 1.0f);
+  return hn::IfThenElseZero(hn::Gt(x, hn::Zero(d)), hn::IfThenElse(hn::Lt(x, one), x, one));
+}
+
+// encode_srgb8 (see SrgbTables).
+HWY_INLINE VI EncodeSrgb(DF d, const SrgbTables& t, VF x) {
+  const DI di;
+  const VF c = Clamp01(d, x);  // >= +0
+  const VI bits = hn::BitCast(di, c);
+  if (HWY_LIKELY(t.one_gather)) {
+    const VI j = hn::Max(hn::Sub(hn::ShiftRight<SrgbTables::kShift>(bits), hn::Set(di, t.first)),
+                         hn::Zero(di));
+    const VI e = hn::GatherIndex(di, t.entry, j);
+    const VI offset = hn::And(bits, hn::Set(di, (1 << SrgbTables::kShift) - 1));
+    const VI code = hn::And(e, hn::Set(di, 0xFF));
+    return hn::Sub(code, hn::VecFromMask(di, hn::Gt(offset, hn::ShiftRight<8>(e))));  // true = -1
+  }
+  // encode_srgb8's walk: code = bucket[int(c * 4096)], then ++code while
+  // c >= threshold[code] (at most `steps` times).
+  VI code = hn::GatherIndex(di, t.bucket, hn::ConvertTo(di, hn::Mul(c, hn::Set(d, 4096.0f))));
+  for (int s = 0; s < t.steps; ++s) {
+    const VF th = hn::GatherIndex(d, t.threshold, code);
+    code = hn::Sub(code, hn::BitCast(di, hn::VecFromMask(d, hn::Ge(c, th))));
+  }
+  return code;
+}
+
+// encode_unorm8: uint8(c * 255 + 0.5), truncated.
+HWY_INLINE VI EncodeUnorm(DF d, VF x) {
+  const DI di;
+  return hn::ConvertTo(di, hn::Add(hn::Mul(Clamp01(d, x), hn::Set(d, 255.0f)), hn::Set(d, 0.5f)));
+}
+
+// RGBA8, r in the low byte, alpha 255.
+HWY_INLINE VI Pack(VI r, VI g, VI b) {
+  const DI di;
+  return hn::Or(hn::Or(r, hn::ShiftLeft<8>(g)),
+                hn::Or(hn::ShiftLeft<16>(b), hn::Set(di, static_cast<int32_t>(0xFF000000u))));
+}
+
+// The colour of Lanes(d) fragments at offsets (dx, dy).
+template <BatchKind kKind, bool kPerspective, bool kEyeAtInfinity>
+HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy) {
+  const SetupTriangle& t = *c.tri;
+  VF w = hn::Zero(d);
+  if constexpr (kPerspective) w = hn::Div(hn::Set(d, 1.0f), PlaneAt(d, t.inv_w, dx, dy));
+  const auto var = [&](int k) {
+    const VF q = PlaneAt(d, t.var[k], dx, dy);
+    if constexpr (kPerspective) {
+      return hn::Mul(q, w);
+    } else {
+      return q;
+    }
+  };
+
+  if constexpr (kKind == BatchKind::kNormal) {
+    const V3 nrm = SafeNormalize(d, V3{var(kVarNormal), var(kVarNormal + 1), var(kVarNormal + 2)});
+    const VF half = hn::Set(d, 0.5f);
+    return Pack(EncodeUnorm(d, hn::Add(hn::Mul(nrm.x, half), half)),
+                EncodeUnorm(d, hn::Add(hn::Mul(nrm.y, half), half)),
+                EncodeUnorm(d, hn::Add(hn::Mul(nrm.z, half), half)));
+  } else {
+    V3 rgb = {var(kVarColor), var(kVarColor + 1), var(kVarColor + 2)};
+    if constexpr (kKind == BatchKind::kBlinn || kKind == BatchKind::kPhong) {
+      V3 nrm = SafeNormalize(d, V3{var(kVarNormal), var(kVarNormal + 1), var(kVarNormal + 2)});
+      const VF sign = hn::Set(d, c.normal_sign);  // back faces: n = -n
+      nrm = {hn::Xor(nrm.x, sign), hn::Xor(nrm.y, sign), hn::Xor(nrm.z, sign)};
+      const V3 l = Broadcast(d, c.light_dir);
+      const VF ndotl = Dot(nrm, l);
+      const VF s = hn::Add(hn::Set(d, 0.1f), MaxZero(d, ndotl));
+      VF x;
+      if constexpr (kKind == BatchKind::kBlinn) {
+        V3 h;
+        if constexpr (kEyeAtInfinity) {
+          h = Broadcast(d, c.half_inf);
+        } else {
+          const V3 v =
+              ViewDir(d, c, V3{var(kVarPosition), var(kVarPosition + 1), var(kVarPosition + 2)});
+          h = SafeNormalize(d, Add3(l, v));
+        }
+        x = MaxZero(d, Dot(nrm, h));
+        const VF x2 = hn::Mul(x, x), x4 = hn::Mul(x2, x2), x8 = hn::Mul(x4, x4),
+                 x16 = hn::Mul(x8, x8);
+        x = hn::Mul(x16, x16);
+      } else {
+        V3 v;
+        if constexpr (kEyeAtInfinity) {
+          v = l;
+        } else {
+          v = ViewDir(d, c, V3{var(kVarPosition), var(kVarPosition + 1), var(kVarPosition + 2)});
+        }
+        const VF two_ndotl = hn::Mul(hn::Set(d, 2.0f), ndotl);
+        const V3 r = {hn::Sub(hn::Mul(two_ndotl, nrm.x), l.x),
+                      hn::Sub(hn::Mul(two_ndotl, nrm.y), l.y),
+                      hn::Sub(hn::Mul(two_ndotl, nrm.z), l.z)};
+        x = MaxZero(d, Dot(r, v));
+        const VF x2 = hn::Mul(x, x), x4 = hn::Mul(x2, x2);
+        x = hn::Mul(x4, x4);
+      }
+      const VF spec = hn::Mul(hn::Set(d, 0.3f), x);
+      const auto lit = hn::Gt(ndotl, hn::Zero(d));
+      rgb = {hn::Mul(rgb.x, s), hn::Mul(rgb.y, s), hn::Mul(rgb.z, s)};
+      rgb = {hn::IfThenElse(lit, hn::Add(rgb.x, spec), rgb.x),
+             hn::IfThenElse(lit, hn::Add(rgb.y, spec), rgb.y),
+             hn::IfThenElse(lit, hn::Add(rgb.z, spec), rgb.z)};
+    }
+    const SrgbTables& srgb = *c.srgb;
+    return Pack(EncodeSrgb(d, srgb, rgb.x), EncodeSrgb(d, srgb, rgb.y), EncodeSrgb(d, srgb, rgb.z));
+  }
+}
+
+// Whole vectors, then the tail padded with offset 0 in stack arrays.
+template <BatchKind kKind, bool kPerspective, bool kEyeAtInfinity>
+HWY_NOINLINE void ShadeLoop(const BatchContext& c, const float* HWY_RESTRICT dx,
+                            const float* HWY_RESTRICT dy, size_t n, uint32_t* HWY_RESTRICT rgba) {
+  const DF d;
+  const DU du;
+  const size_t lanes = hn::Lanes(d);
+  size_t i = 0;
+  for (; i + lanes <= n; i += lanes) {
+    const VI px = ShadeVector<kKind, kPerspective, kEyeAtInfinity>(d, c, hn::LoadU(d, dx + i),
+                                                                   hn::LoadU(d, dy + i));
+    hn::StoreU(hn::BitCast(du, px), du, rgba + i);
+  }
+  if (i < n) {
+    constexpr size_t kMax = hn::MaxLanes(DF());
+    HWY_ALIGN float tx[kMax] = {};
+    HWY_ALIGN float ty[kMax] = {};
+    HWY_ALIGN uint32_t out[kMax];
+    const size_t rest = n - i;
+    std::memcpy(tx, dx + i, rest * sizeof(float));
+    std::memcpy(ty, dy + i, rest * sizeof(float));
+    const VI px =
+        ShadeVector<kKind, kPerspective, kEyeAtInfinity>(d, c, hn::Load(d, tx), hn::Load(d, ty));
+    hn::Store(hn::BitCast(du, px), du, out);
+    std::memcpy(rgba + i, out, rest * sizeof(uint32_t));
+  }
+}
+
+template <BatchKind kKind>
+void ShadeKind(const BatchContext& c, bool perspective, bool eye_at_infinity, const float* dx,
+               const float* dy, size_t n, uint32_t* rgba) {
+  if (perspective) {
+    if (eye_at_infinity) {
+      ShadeLoop<kKind, true, true>(c, dx, dy, n, rgba);
+    } else {
+      ShadeLoop<kKind, true, false>(c, dx, dy, n, rgba);
+    }
+  } else {
+    if (eye_at_infinity) {
+      ShadeLoop<kKind, false, true>(c, dx, dy, n, rgba);
+    } else {
+      ShadeLoop<kKind, false, false>(c, dx, dy, n, rgba);
+    }
+  }
+}
+
+// The per-target entry point (kUnlit, kGouraud, kBlinn, kPhong, kNormal).
+void ShadeBatchTarget(const BatchContext& c, Shading mode, bool perspective, bool eye_at_infinity,
+                      const float* dx, const float* dy, size_t n, uint32_t* rgba) {
+  switch (mode) {
+    case Shading::kBlinn:
+      ShadeKind<BatchKind::kBlinn>(c, perspective, eye_at_infinity, dx, dy, n, rgba);
+      break;
+    case Shading::kPhong:
+      ShadeKind<BatchKind::kPhong>(c, perspective, eye_at_infinity, dx, dy, n, rgba);
+      break;
+    case Shading::kNormal:  // no lighting: the eye does not matter
+      ShadeKind<BatchKind::kNormal>(c, perspective, true, dx, dy, n, rgba);
+      break;
+    default:  // kUnlit, kGouraud: the colour varyings
+      ShadeKind<BatchKind::kColor>(c, perspective, true, dx, dy, n, rgba);
+      break;
+  }
+}
+
+}  // namespace catmull::detail::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace catmull::detail {
+
+HWY_EXPORT(ShadeBatchTarget);
+
+namespace {
+
+uint32_t float_bits(float f) {
+  uint32_t u;
+  std::memcpy(&u, &f, 4);
+  return u;
+}
+
+SrgbTables make_srgb_tables() {
+  SrgbTables t;
+  t.threshold = srgb8_thresholds();
+  const uint8_t* bucket = srgb8_buckets();
+  for (int b = 0; b <= 4096; ++b) t.bucket[b] = bucket[b];
+  for (int b = 0; b < 4096; ++b) t.steps = std::max(t.steps, t.bucket[b + 1] - t.bucket[b]);
+
+  // The one-gather table, valid if the thresholds increase and no bucket
+  // holds two of them (strictly inside: one exactly at a bucket's start is
+  // counted at that start).
+  bool ok = true;
+  for (int k = 0; k + 1 < 255; ++k) ok = ok && t.threshold[k] < t.threshold[k + 1];
+  ok = ok && t.threshold[0] > 0.0f && t.threshold[254] < 1.0f;
+  const uint32_t size = 1u << SrgbTables::kShift;
+  t.first = int32_t(float_bits(t.threshold[0]) >> SrgbTables::kShift) - 1;  // no threshold in it
+  const int32_t last = int32_t(float_bits(1.0f) >> SrgbTables::kShift);
+  ok = ok && last - t.first + 1 <= SrgbTables::kMaxEntries;
+  int k = 0;  // thresholds with bits <= the current bucket's start
+  for (int32_t j = t.first; ok && j <= last; ++j) {
+    const uint32_t start = uint32_t(j) << SrgbTables::kShift;
+    while (k < 255 && float_bits(t.threshold[k]) <= start) ++k;
+    uint32_t offset = size;
+    if (k < 255 && float_bits(t.threshold[k]) < start + size) {
+      offset = float_bits(t.threshold[k]) - start;  // 1 .. size - 1
+      ok = !(k + 1 < 255 && float_bits(t.threshold[k + 1]) < start + size);
+    }
+    t.entry[j - t.first] = int32_t(uint32_t(k) | (offset - 1) << 8);
+  }
+  t.one_gather = ok;
+  return t;
+}
+
+const SrgbTables& srgb_tables() {
+  static const SrgbTables tables = make_srgb_tables();
+  return tables;
+}
+
+}  // namespace
+
+void shade_batch(const ShadeBatch& b, const float* dx, const float* dy, int n, uint32_t* rgba) {
+  if (n <= 0) return;
+  const SetupTriangle& t = *b.tri;
+  static const Lighting kNoLighting;  // for a caller that leaves it null in an unlit mode
+  const Lighting& lighting = b.lighting ? *b.lighting : kNoLighting;
+  const bool simd = b.mode == Shading::kUnlit || b.mode == Shading::kGouraud ||
+                    b.mode == Shading::kBlinn || b.mode == Shading::kPhong ||
+                    b.mode == Shading::kNormal;
+  if (!simd) {
+    // kFlat (and the modes shade_fragment paints black) ignore the
+    // varyings: one colour for the whole batch.
+    const float var[kNumVaryings] = {};
+    uint8_t out[4];
+    shade_fragment(b.mode, var, glm::vec4(0.0f), t.back_facing, t.flat_color, lighting, out);
+    uint32_t px;
+    std::memcpy(&px, out, 4);
+    for (int i = 0; i < n; ++i) rgba[i] = px;
+    return;
+  }
+  BatchContext c;
+  c.tri = &t;
+  c.light_dir = lighting.light_dir;
+  c.eye = lighting.eye;
+  c.half_inf = safe_normalize(lighting.light_dir + lighting.light_dir);  // view_dir is L
+  c.normal_sign = t.back_facing ? -0.0f : 0.0f;
+  c.srgb = &srgb_tables();
+  HWY_DYNAMIC_DISPATCH(ShadeBatchTarget)
+  (c, b.mode, b.perspective, lighting.eye_at_infinity, dx, dy, size_t(n), rgba);
+}
+
+}  // namespace catmull::detail
+#endif  // HWY_ONCE

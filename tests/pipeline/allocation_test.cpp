@@ -1,0 +1,66 @@
+// "No allocation per frame once warm": the second render of the same scene
+// at the same size allocates nothing, on either path and any thread count.
+// This executable counts every operator new.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "catmull/builtin_scene.h"
+#include "catmull/renderer.h"
+#include "support/test_scenes.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace catmull {
+namespace {
+
+long allocations_of_second_frame(const Scene& scene, const Camera& camera, RenderOptions o) {
+  Renderer renderer;
+  Framebuffer fb;
+  EXPECT_TRUE(renderer.render(scene, camera, o, fb).ok());
+  const long before = g_allocations.load();
+  EXPECT_TRUE(renderer.render(scene, camera, o, fb).ok());
+  return g_allocations.load() - before;
+}
+
+TEST(Allocation, SecondFrameAllocatesNothing) {
+  const Scene scene = make_builtin_scene();
+  for (RenderPath path : {RenderPath::kFast, RenderPath::kReference}) {
+    for (int threads : {1, 2, 3}) {
+      for (Shading shading : {Shading::kBlinn, Shading::kNone, Shading::kPbr}) {
+        RenderOptions o;
+        o.width = 320;
+        o.height = 181;
+        o.path = path;
+        o.threads = threads;
+        o.shading = shading;
+        o.aovs = kAovAll;
+        EXPECT_EQ(allocations_of_second_frame(scene, *scene.camera, o), 0)
+            << "path " << int(path) << " threads " << threads << " shading " << int(shading);
+      }
+    }
+  }
+}
+
+TEST(Allocation, CounterSeesAllocations) {
+  // The test above could pass with a counter that never counts.
+  const long before = g_allocations.load();
+  auto* v = new std::vector<int>(100);
+  delete v;
+  EXPECT_GE(g_allocations.load() - before, 2);
+}
+
+}  // namespace
+}  // namespace catmull

@@ -1,0 +1,468 @@
+// The SIMD shading kernel (shading/shade_batch.h) against the scalar path
+// (Plane::at, the perspective divide, shade_fragment), byte for byte, on
+// every SIMD target this CPU runs: random triangles through setup_triangle,
+// random exact sample offsets, every batch mode, perspective and affine
+// interpolation, both facings, a finite eye and one at infinity, and
+// hostile varyings (zero-length and huge normals, colours outside [0, 1],
+// NaN). Batch sizes cover the empty batch, the masked tail and whole
+// vectors of every width. A hand-computed Blinn-Phong colour checks that the
+// shared answer is the right one.
+#include "shading/shade_batch.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <glm/glm.hpp>
+#include <random>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "catmull/simd.h"
+#include "setup/triangle_setup.h"
+#include "shading/shading.h"
+
+namespace catmull::detail {
+namespace {
+
+constexpr int kWidth = 256;
+constexpr int kHeight = 192;
+constexpr int kMaxN = 1000;
+constexpr int kMaxStart = 4;  // batches start at offset 0..4 of the arrays (alignment)
+
+// A triangle's random vertices: clip coordinates inside the view, and
+// varyings that include the cases the kernel must treat like the scalar code.
+struct RandomTriangle {
+  ClipVertex v[3];
+};
+
+RandomTriangle random_triangle(std::mt19937& rng, int index) {
+  std::uniform_real_distribution<float> ndc(-0.95f, 0.95f), depth(-0.9f, 0.9f), wdist(0.5f, 6.0f);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f), colour(-0.4f, 1.5f), pos(-2.0f, 2.0f);
+  RandomTriangle t;
+  for (ClipVertex& c : t.v) {
+    const float w = wdist(rng);
+    c.clip = glm::vec4(ndc(rng) * w, ndc(rng) * w, depth(rng) * w, w);
+    for (float& x : c.var) x = unit(rng);
+    for (int k = 0; k < 4; ++k) c.var[kVarColor + k] = colour(rng);
+    for (int k = 0; k < 3; ++k) c.var[kVarPosition + k] = pos(rng);
+  }
+  switch (index % 8) {
+    case 1:  // zero-length normal everywhere
+      for (ClipVertex& c : t.v)
+        for (int k = 0; k < 3; ++k) c.var[kVarNormal + k] = 0.0f;
+      break;
+    case 2:  // huge normals: len2 overflows to inf
+      for (ClipVertex& c : t.v)
+        for (int k = 0; k < 3; ++k) c.var[kVarNormal + k] *= 3e19f;
+      break;
+    case 3:  // one corner with a zero normal, another tiny
+      for (int k = 0; k < 3; ++k) t.v[0].var[kVarNormal + k] = 0.0f;
+      for (int k = 0; k < 3; ++k) t.v[1].var[kVarNormal + k] *= 1e-21f;
+      break;
+    case 4:  // NaN in a colour and in a normal
+      t.v[1].var[kVarColor + 1] = NAN;
+      t.v[2].var[kVarNormal + 2] = NAN;
+      break;
+    case 5:  // very bright and very negative colours, infinite one
+      t.v[0].var[kVarColor] = 40.0f;
+      t.v[1].var[kVarColor + 2] = -30.0f;
+      t.v[2].var[kVarColor + 1] = INFINITY;
+      break;
+    case 6:  // the surface passes through the eye (placed there by the caller)
+      for (ClipVertex& c : t.v)
+        for (int k = 0; k < 3; ++k) c.var[kVarPosition + k] = 0.5f;
+      break;
+    default:
+      break;
+  }
+  return t;
+}
+
+struct Lights {
+  Lighting finite;
+  Lighting infinite;
+};
+
+Lights random_lights(std::mt19937& rng, bool eye_on_surface) {
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f), pos(-3.0f, 3.0f);
+  Lights l;
+  glm::vec3 dir(unit(rng), unit(rng), unit(rng) + 1.5f);
+  dir = glm::normalize(dir);
+  l.finite.light_dir = l.infinite.light_dir = dir;
+  l.finite.eye = eye_on_surface ? glm::vec3(0.5f) : glm::vec3(pos(rng), pos(rng), pos(rng));
+  l.finite.eye_at_infinity = false;
+  l.infinite.eye = glm::vec3(0.0f);
+  l.infinite.eye_at_infinity = true;
+  return l;
+}
+
+// The scalar statement of shade_batch: what every target must reproduce.
+void shade_scalar(const ShadeBatch& b, const float* dx, const float* dy, int n, uint32_t* rgba) {
+  const SetupTriangle& t = *b.tri;
+  for (int i = 0; i < n; ++i) {
+    const float w = 1.0f / t.inv_w.at(dx[i], dy[i]);
+    float var[kNumVaryings] = {};
+    for (int k = 0; k < kNumVaryings; ++k) {
+      const float q = t.var[k].at(dx[i], dy[i]);
+      var[k] = b.perspective ? q * w : q;
+    }
+    const glm::vec4 base(var[kVarColor], var[kVarColor + 1], var[kVarColor + 2],
+                         var[kVarColor + 3]);
+    uint8_t out[4];
+    shade_fragment(b.mode, var, base, t.back_facing, t.flat_color, *b.lighting, out);
+    std::memcpy(&rgba[i], out, 4);
+  }
+}
+
+struct Case {
+  SetupTriangle tri;
+  Lights lights;
+  std::vector<float> dx, dy;  // kMaxStart + kMaxN exact offsets inside the bounding box
+};
+
+std::vector<Case> make_cases(Interpolation interpolation, uint32_t seed, int count) {
+  std::mt19937 rng(seed);
+  SetupParams params;
+  params.width = kWidth;
+  params.height = kHeight;
+  params.interpolation = interpolation;
+  std::vector<Case> cases;
+  for (int index = 0; int(cases.size()) < count; ++index) {
+    const RandomTriangle rt = random_triangle(rng, int(cases.size()));
+    Case c;
+    if (setup_triangle(rt.v[0], rt.v[1], rt.v[2], params, c.tri) != SetupResult::kKept) continue;
+    c.tri.flat_color = glm::vec4(0.3f, -0.2f, 1.7f, 1.0f);
+    c.lights = random_lights(rng, cases.size() % 8 == 6);
+    // Offsets of random 1/256-pixel positions in (a little beyond) the box.
+    std::uniform_int_distribution<int> fx(c.tri.min_x * 256, (c.tri.max_x + 1) * 256);
+    std::uniform_int_distribution<int> fy(c.tri.min_y * 256, (c.tri.max_y + 1) * 256);
+    for (int i = 0; i < kMaxStart + kMaxN; ++i) {
+      c.dx.push_back(float(fx(rng) - c.tri.x[0]) / 256.0f);
+      c.dy.push_back(float(fy(rng) - c.tri.y[0]) / 256.0f);
+    }
+    cases.push_back(std::move(c));
+  }
+  return cases;
+}
+
+constexpr Shading kModes[] = {Shading::kUnlit, Shading::kGouraud, Shading::kFlat,
+                              Shading::kBlinn, Shading::kPhong,   Shading::kNormal};
+constexpr int kSizes[] = {0, 1, 3, 7, 8, 15, 16, 17, 100, 1000};
+
+const char* mode_name(Shading m) {
+  switch (m) {
+    case Shading::kUnlit:
+      return "unlit";
+    case Shading::kGouraud:
+      return "gouraud";
+    case Shading::kFlat:
+      return "flat";
+    case Shading::kBlinn:
+      return "blinn";
+    case Shading::kPhong:
+      return "phong";
+    case Shading::kNormal:
+      return "normal";
+    default:
+      return "?";
+  }
+}
+
+// Every target against the scalar loop. The first kLadderCases triangles
+// run every mode, facing and eye with every batch size; the rest run whole
+// batches of kMaxN in the modes where the facing and the eye matter, for
+// volume: a one-ulp difference before the 8-bit encode shows in only a few
+// fragments per million.
+constexpr int kLadderCases = 8;
+constexpr int kCases = 256;
+
+void check_all_targets(Interpolation interpolation, uint32_t seed) {
+  const std::vector<Case> cases = make_cases(interpolation, seed, kCases);
+  const std::vector<std::string> targets = simd_targets();
+  ASSERT_FALSE(targets.empty());
+  constexpr uint32_t kSentinel = 0xDEADBEEFu;
+  constexpr int kDense[] = {kMaxN};
+  std::vector<uint32_t> want(kMaxStart + kMaxN), got(kMaxStart + kMaxN + 1);
+  int compared = 0;
+  for (size_t c = 0; c < cases.size(); ++c) {
+    const Case& cs = cases[c];
+    const bool ladder = int(c) < kLadderCases;
+    for (const Shading mode : kModes) {
+      const bool lit = mode == Shading::kBlinn || mode == Shading::kPhong;
+      for (const bool back : {false, true}) {
+        for (const bool infinite : {false, true}) {
+          if (!ladder && !lit && (back || infinite)) continue;  // the same fragments again
+          if (!ladder && (mode == Shading::kGouraud || mode == Shading::kFlat)) continue;
+          SetupTriangle tri = cs.tri;
+          tri.back_facing = back;
+          ShadeBatch b;
+          b.tri = &tri;
+          b.mode = mode;
+          b.perspective = interpolation == Interpolation::kPerspective;
+          b.lighting = infinite ? &cs.lights.infinite : &cs.lights.finite;
+          shade_scalar(b, cs.dx.data(), cs.dy.data(), kMaxStart + kMaxN, want.data());
+          for (const std::string& target : targets) {
+            ASSERT_TRUE(set_simd_target(target)) << target;
+            ASSERT_EQ(simd_target(), target);
+            for (const int n :
+                 ladder ? std::span<const int>(kSizes) : std::span<const int>(kDense)) {
+              const int start = n % (kMaxStart + 1);
+              std::fill(got.begin(), got.end(), kSentinel);
+              shade_batch(b, cs.dx.data() + start, cs.dy.data() + start, n, got.data());
+              compared += n;
+              int bad = 0;
+              for (int i = 0; i < n && bad < 3; ++i) {
+                if (got[i] != want[start + i]) {
+                  ++bad;
+                  ADD_FAILURE() << target << " " << mode_name(mode)
+                                << (b.perspective ? " perspective" : " affine")
+                                << (back ? " back" : " front")
+                                << (infinite ? " eye-at-infinity" : " eye") << " case " << c
+                                << " n=" << n << " fragment " << i << " (dx " << cs.dx[start + i]
+                                << ", dy " << cs.dy[start + i] << "): got 0x" << std::hex << got[i]
+                                << ", want 0x" << want[start + i] << std::dec;
+                }
+              }
+              EXPECT_EQ(got[n], kSentinel) << target << " wrote past n=" << n;
+            }
+          }
+        }
+      }
+    }
+  }
+  set_simd_target("");
+  EXPECT_GT(compared, 1000000);
+}
+
+TEST(ShadeBatch, MatchesScalarOnEveryTargetPerspective) {
+  check_all_targets(Interpolation::kPerspective, 1234u);
+}
+
+TEST(ShadeBatch, MatchesScalarOnEveryTargetAffine) {
+  check_all_targets(Interpolation::kAffine, 98765u);
+}
+
+// sRGB encoding of a linear value, from the curve in double.
+int srgb8_of(double linear) {
+  linear = std::min(std::max(linear, 0.0), 1.0);
+  const double e =
+      linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1.0 / 2.4) - 0.055;
+  return int(std::floor(e * 255.0 + 0.5));
+}
+
+// One triangle with the same varyings at every corner (affine: the planes
+// are exactly constant), shaded by hand: the kernel must give the known
+// Blinn-Phong colour on every target, not only agree with the scalar path.
+TEST(ShadeBatch, HandComputedBlinnPhong) {
+  ClipVertex v[3];
+  const glm::vec4 clip[3] = {
+      {-0.5f, -0.5f, 0.0f, 1.0f}, {0.5f, -0.5f, 0.0f, 1.0f}, {0.0f, 0.5f, 0.0f, 1.0f}};
+  const glm::vec3 normal(0.0f, 5.0f, 12.0f);  // |n| = 13
+  const glm::vec3 position(0.0f, 0.0f, -1.0f);
+  const glm::vec4 colour(0.1f, 0.3f, 0.5f, 1.0f);
+  for (int i = 0; i < 3; ++i) {
+    v[i].clip = clip[i];
+    for (float& x : v[i].var) x = 0.0f;
+    for (int k = 0; k < 3; ++k) v[i].var[kVarNormal + k] = normal[k];
+    for (int k = 0; k < 3; ++k) v[i].var[kVarPosition + k] = position[k];
+    for (int k = 0; k < 4; ++k) v[i].var[kVarColor + k] = colour[k];
+  }
+  SetupParams params;
+  params.width = params.height = 64;
+  params.interpolation = Interpolation::kAffine;
+  SetupTriangle tri;
+  ASSERT_EQ(setup_triangle(v[0], v[1], v[2], params, tri), SetupResult::kKept);
+
+  // Eye at infinity: L = V = H = (0, 0, 1); N.L = N.H = 12/13.
+  Lighting inf;
+  inf.light_dir = glm::vec3(0.0f, 0.0f, 1.0f);
+  inf.eye_at_infinity = true;
+  // Finite eye at (0, 4, 3): V = (0, 4, 4) / |.|, H = normalize(L + V).
+  Lighting fin = inf;
+  fin.eye_at_infinity = false;
+  fin.eye = glm::vec3(0.0f, 4.0f, 3.0f);
+
+  const auto expected = [&](const glm::dvec3& view) {
+    const glm::dvec3 n(0.0, 5.0 / 13.0, 12.0 / 13.0), l(0.0, 0.0, 1.0);
+    const glm::dvec3 h = glm::normalize(l + view);
+    const double ndotl = glm::dot(n, l);
+    const double spec = 0.3 * std::pow(glm::dot(n, h), 32.0);
+    uint32_t px = 0xFF000000u;
+    for (int k = 0; k < 3; ++k) {
+      const double c = double(colour[k]) * (0.1 + ndotl) + spec;
+      px |= uint32_t(srgb8_of(c)) << (8 * k);
+    }
+    return px;
+  };
+  const uint32_t want_inf = expected(glm::dvec3(0.0, 0.0, 1.0));
+  const uint32_t want_fin = expected(glm::normalize(glm::dvec3(0.0, 4.0, 4.0)));
+  // Sanity of the arithmetic above: red = 0.1 (0.1 + 12/13) + 0.3 (12/13)^32
+  // = 0.1255, sRGB 99.26 -> 99; the finite eye adds 0.29998 of specular.
+  EXPECT_EQ(want_inf, 0xFFC19B63u);  // (99, 155, 193)
+  EXPECT_EQ(want_fin, 0xFFE9CCAAu);  // (170, 204, 233)
+
+  const float dx[5] = {0.0f, 1.5f, 3.25f, 7.0f, 9.5f};
+  const float dy[5] = {0.0f, 2.0f, 4.5f, 6.0f, 1.0f};
+  for (const std::string& target : simd_targets()) {
+    ASSERT_TRUE(set_simd_target(target));
+    for (const bool finite : {false, true}) {
+      ShadeBatch b;
+      b.tri = &tri;
+      b.mode = Shading::kBlinn;
+      b.perspective = false;
+      b.lighting = finite ? &fin : &inf;
+      uint32_t got[5] = {};
+      shade_batch(b, dx, dy, 5, got);
+      for (int i = 0; i < 5; ++i)
+        EXPECT_EQ(got[i], finite ? want_fin : want_inf)
+            << target << (finite ? " finite eye" : " eye at infinity");
+    }
+    // kNormal: (0, 5, 12) / 13 * 0.5 + 0.5 -> (128, 177.04, 245.69) -> 128, 177, 245.
+    ShadeBatch b;
+    b.tri = &tri;
+    b.mode = Shading::kNormal;
+    b.perspective = false;
+    b.lighting = &inf;
+    uint32_t got = 0;
+    shade_batch(b, dx, dy, 1, &got);
+    EXPECT_EQ(got, 0xFFF5B180u) << target;
+  }
+  set_simd_target("");
+}
+
+// The sRGB encode on its own, against encode_srgb8 at every value where it
+// could go wrong: each threshold and its neighbouring floats, the edges of
+// encode_srgb8's buckets and of the kernel's own (2^15 float steps), random
+// floats of [0, 1] and the specials. The colour planes are set by hand so
+// that red is dx and green is dy, exactly.
+TEST(ShadeBatch, SrgbEncodeMatchesAtEveryThreshold) {
+  std::vector<float> values = {0.0f,
+                               -0.0f,
+                               1.0f,
+                               std::nextafter(1.0f, 2.0f),
+                               std::nextafter(1.0f, 0.0f),
+                               2.0f,
+                               -1.0f,
+                               INFINITY,
+                               -INFINITY,
+                               NAN,
+                               1e-45f,
+                               1.17549435e-38f,
+                               1e-30f,
+                               0.5f,
+                               1e30f,
+                               -1e-45f};
+  const auto around = [&](float v) {
+    float lo = v, hi = v;
+    values.push_back(v);
+    for (int i = 0; i < 2; ++i) {
+      lo = std::nextafter(lo, -1.0f);
+      hi = std::nextafter(hi, 2.0f);
+      values.push_back(lo);
+      values.push_back(hi);
+    }
+  };
+  const float* threshold = srgb8_thresholds();
+  for (int k = 0; k < 255; ++k) around(threshold[k]);
+  for (int b = 0; b <= 4096; ++b) around(float(b) / 4096.0f);
+  for (uint32_t bits = 0x38000000u; bits <= 0x3F800000u; bits += 1u << 15) {
+    float f;
+    std::memcpy(&f, &bits, 4);
+    around(f);
+  }
+  std::mt19937 rng(4321u);
+  std::uniform_int_distribution<uint32_t> any(0u, 0x3F800000u);
+  for (int i = 0; i < 100000; ++i) {
+    const uint32_t bits = any(rng);
+    float f;
+    std::memcpy(&f, &bits, 4);
+    values.push_back(f);
+  }
+  if (values.size() % 2) values.push_back(0.25f);
+  const int n = int(values.size() / 2);
+  std::vector<float> dx(n), dy(n);
+  for (int i = 0; i < n; ++i) {
+    dx[i] = values[2 * i];
+    dy[i] = values[2 * i + 1];
+  }
+
+  SetupTriangle tri{};
+  tri.inv_w = Plane{1.0f, 0.0f, 0.0f};
+  tri.var[kVarColor] = Plane{0.0f, 1.0f, 0.0f};      // red = dx
+  tri.var[kVarColor + 1] = Plane{0.0f, 0.0f, 1.0f};  // green = dy
+  tri.var[kVarColor + 2] = Plane{0.0f, 1.0f, 0.0f};  // blue = dx
+  std::vector<uint32_t> want(n), affine(n), got(n);
+  for (int i = 0; i < n; ++i) {
+    // Plane::at, as the scalar path evaluates it (0 * inf is NaN there too).
+    affine[i] = 0xFF000000u | uint32_t(encode_srgb8(tri.var[kVarColor].at(dx[i], dy[i]))) |
+                uint32_t(encode_srgb8(tri.var[kVarColor + 1].at(dx[i], dy[i]))) << 8 |
+                uint32_t(encode_srgb8(tri.var[kVarColor + 2].at(dx[i], dy[i]))) << 16;
+  }
+  Lighting light;
+  for (const bool perspective : {false, true}) {
+    ShadeBatch b;
+    b.tri = &tri;
+    b.mode = Shading::kUnlit;
+    b.perspective = perspective;
+    b.lighting = &light;
+    // Perspective: w = 1 / 1, except where an infinite offset makes 1/w NaN.
+    shade_scalar(b, dx.data(), dy.data(), n, want.data());
+    if (!perspective) {
+      EXPECT_TRUE(want == affine);
+    }
+    for (const std::string& target : simd_targets()) {
+      ASSERT_TRUE(set_simd_target(target));
+      std::fill(got.begin(), got.end(), 0u);
+      shade_batch(b, dx.data(), dy.data(), n, got.data());
+      int bad = 0;
+      for (int i = 0; i < n && bad < 10; ++i) {
+        if (got[i] != want[i]) {
+          ++bad;
+          ADD_FAILURE() << target << (perspective ? " perspective" : " affine") << " fragment " << i
+                        << ": dx " << dx[i] << " dy " << dy[i] << ": got 0x" << std::hex << got[i]
+                        << ", want 0x" << want[i] << std::dec;
+        }
+      }
+    }
+  }
+  set_simd_target("");
+}
+
+// NaN and out-of-range colours clamp like encode_srgb8: NaN and negative to
+// 0, anything above 1 to 255.
+TEST(ShadeBatch, UnlitClampsNanAndRange) {
+  ClipVertex v[3];
+  const glm::vec4 clip[3] = {
+      {-0.5f, -0.5f, 0.0f, 1.0f}, {0.5f, -0.5f, 0.0f, 1.0f}, {0.0f, 0.5f, 0.0f, 1.0f}};
+  for (int i = 0; i < 3; ++i) {
+    v[i].clip = clip[i];
+    for (float& x : v[i].var) x = 0.0f;
+    v[i].var[kVarColor] = NAN;
+    v[i].var[kVarColor + 1] = -2.0f;
+    v[i].var[kVarColor + 2] = 3.0f;
+  }
+  SetupParams params;
+  params.width = params.height = 64;
+  SetupTriangle tri;
+  ASSERT_EQ(setup_triangle(v[0], v[1], v[2], params, tri), SetupResult::kKept);
+  Lighting light;
+  const float dx[3] = {0.0f, 1.0f, 2.0f}, dy[3] = {0.0f, 0.5f, 1.0f};
+  for (const std::string& target : simd_targets()) {
+    ASSERT_TRUE(set_simd_target(target));
+    ShadeBatch b;
+    b.tri = &tri;
+    b.mode = Shading::kUnlit;
+    b.lighting = &light;
+    uint32_t got[3] = {};
+    shade_batch(b, dx, dy, 3, got);
+    for (uint32_t px : got) EXPECT_EQ(px, 0xFFFF0000u) << target;
+  }
+  set_simd_target("");
+}
+
+}  // namespace
+}  // namespace catmull::detail
