@@ -29,7 +29,7 @@ test: build
 # there: Mesa's driver is not built with the sanitizers).
 test-asan: deps
 	cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DCATMULL_SANITIZE=address,undefined -DCATMULL_ASAN_BUILD=ON $(CMAKE_FLAGS)
+	  -DCATMULL_SANITIZE=address,undefined -DCATMULL_ASAN_BUILD=ON -DCATMULL_BUILD_BENCH=OFF $(CMAKE_FLAGS)
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -LE "peer|slow"

@@ -11,7 +11,12 @@ namespace catmull::detail {
 // released), and clears everything: colour to `background` (linear RGBA,
 // sRGB-encoded, alpha straight), z-buffer to `depth_clear`, AOVs to their
 // empty values. Capacity is kept, so a warm call allocates nothing.
+// With `clear` false the buffers are only sized: the caller clears them
+// (the fast path clears tile by tile, on the tile's thread).
 void prepare_framebuffer(Framebuffer& fb, int width, int height, uint32_t aovs,
-                         const glm::vec4& background, float depth_clear);
+                         const glm::vec4& background, float depth_clear, bool clear = true);
+
+// The colour clear value of `background`: RGBA8 packed little-endian.
+uint32_t clear_color_rgba8(const glm::vec4& background);
 
 }  // namespace catmull::detail

@@ -43,8 +43,19 @@ ClipVertex intersect(const ClipVertex& a, double da, const ClipVertex& b, double
 }  // namespace
 
 uint32_t clip_outcode(const glm::vec4& clip, const ClipPlanes& planes) {
+  // plane_distance without its zero terms: adding an exact zero changes
+  // nothing but the sign of a zero result, which `< 0` does not see. Every
+  // plane here has one or two non-zero coefficients.
   uint32_t code = 0;
-  for (int k = 0; k < planes.count; ++k) code |= uint32_t(plane_distance(planes.plane[k], clip) < 0.0) << k;
+  for (int k = 0; k < planes.count; ++k) {
+    const glm::vec4& p = planes.plane[k];
+    double d = 0.0;
+    if (p.x != 0.0f) d += double(p.x) * clip.x;
+    if (p.y != 0.0f) d += double(p.y) * clip.y;
+    if (p.z != 0.0f) d += double(p.z) * clip.z;
+    if (p.w != 0.0f) d += double(p.w) * clip.w;
+    code |= uint32_t(d < 0.0) << k;
+  }
   return code;
 }
 

@@ -36,6 +36,8 @@ struct FrameContext {
   bool ortho = false;        // orthographic camera: w = 1, eye depth comes from kVarEyeDepth
   bool perspective = true;   // perspective-correct interpolation
   uint32_t varying_mask = 0; // bit k: varying k is needed this frame
+  uint32_t clear_color = 0;  // RGBA8 packed (the fast path clears per tile)
+  float clear_depth = 0.0f;
 };
 
 // Sample offsets from snapped vertex 0, in pixels; exact (limits.h).

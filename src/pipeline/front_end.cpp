@@ -204,8 +204,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
     const uint32_t id = uint32_t(g);
 
     if (inside) {
-      SetupTriangle& st = chunk.triangles.emplace_back();
-      static_cast<TriangleGeometry&>(st) = geo;
+      SetupTriangle& st = chunk.triangles.emplace_back(geo);
       const ClipVertex* v[3] = {&cv[0], &cv[1], &cv[2]};
       setup_planes(s, v, swapped, sp, st);
       st.id = id;

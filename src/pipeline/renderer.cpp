@@ -165,8 +165,10 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   uint32_t aovs = options.aovs;
   // The depth view needs eye depth and coverage.
   if (options.shading == Shading::kDepth) aovs |= kAovDepth | kAovId;
+  const bool fast = options.path == RenderPath::kFast && options.rasterizer != Rasterizer::kScanline;
+  // The fast path clears each tile on the thread that renders it.
   prepare_framebuffer(fb, options.width, options.height, aovs, options.background,
-                      depth_clear_value(reversed_depth));
+                      depth_clear_value(reversed_depth), !fast);
 
   // ---- frame constants: transforms, clip planes, lighting, materials --------
   const glm::mat4 clip_from_world =
@@ -177,6 +179,8 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   FrameContext fc;
   fc.fb = &fb;
   fc.options = &options;
+  fc.clear_color = clear_color_rgba8(options.background);
+  fc.clear_depth = depth_clear_value(reversed_depth);
   fc.depth_func = options.effective_depth_func();
   fc.ndc_reversed = ndc_reversed;
   fc.ortho = !options.ndc && camera.projection == Projection::kOrthographic;
@@ -248,7 +252,7 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   std::vector<FrontEndChunk>& chunks = im.front_end.chunks();
 
   const bool scanline = options.rasterizer == Rasterizer::kScanline;
-  if (options.path == RenderPath::kFast && !scanline) {
+  if (fast) {
     // ---- fast path: bins, tiles dealt to threads -----------------------------
     const int tiles = ((options.width + kTileSize - 1) / kTileSize) * ((options.height + kTileSize - 1) / kTileSize);
     const int raster_threads = std::max(1, std::min(threads, tiles));

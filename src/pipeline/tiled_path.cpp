@@ -181,10 +181,6 @@ void TiledPath::raster(const FrameContext& fc, const std::vector<FrontEndChunk>&
 
 void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int tile,
                             TileState& ts, ThreadCounters& counters) const {
-  size_t total = 0;
-  for (const FrontEndChunk& ch : chunks) total += ch.bin_start[size_t(tile) + 1] - ch.bin_start[size_t(tile)];
-  if (total == 0) return;  // the framebuffer keeps its clear values
-
   Framebuffer& fb = *fc.fb;
   const RenderOptions& o = *fc.options;
   const int tx0 = (tile % tiles_x_) * kTileSize;
@@ -194,8 +190,26 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
   const int nbx = (tw + kBlockSize - 1) / kBlockSize;
   const int nby = (th + kBlockSize - 1) / kBlockSize;
 
-  // The tile's depths start as the framebuffer's (its clear value).
-  const float clear = fb.zbuffer[size_t(ty0) * size_t(width_) + size_t(tx0)];
+  // Clear the tile's part of every target (prepare_framebuffer only sized them).
+  for (int y = ty0; y < ty0 + th; ++y) {
+    const size_t row = size_t(y) * size_t(width_) + size_t(tx0);
+    uint8_t* c = fb.color.data() + 4 * row;
+    for (int x = 0; x < tw; ++x) std::memcpy(c + 4 * x, &fc.clear_color, 4);
+    if (!fb.depth.empty()) std::fill_n(fb.depth.data() + row, tw, 0.0f);
+    if (!fb.id.empty()) std::fill_n(fb.id.data() + row, tw, kNoTriangle);
+    if (!fb.bary.empty()) std::fill_n(fb.bary.data() + 2 * row, 2 * tw, 0.0f);
+    if (!fb.normal.empty()) std::fill_n(fb.normal.data() + 3 * row, 3 * tw, 0.0f);
+    if (!fb.overdraw.empty()) std::fill_n(fb.overdraw.data() + row, tw, 0u);
+  }
+  const float clear = fc.clear_depth;
+  size_t total = 0;
+  for (const FrontEndChunk& ch : chunks) total += ch.bin_start[size_t(tile) + 1] - ch.bin_start[size_t(tile)];
+  if (total == 0) {
+    for (int y = ty0; y < ty0 + th; ++y)
+      std::fill_n(fb.zbuffer.data() + size_t(y) * size_t(width_) + size_t(tx0), tw, clear);
+    return;
+  }
+
   std::fill(std::begin(ts.z), std::end(ts.z), clear);
   for (int b = 0; b < kBlocksPerTile; ++b) {
     const int bx = b % kTileBlocks, by = b / kTileBlocks;
@@ -283,7 +297,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             if (edge_min(e0, pe.a, pe.b, kBlockSize - 1, kBlockSize - 1) >= 0) continue;
             // Inside iff e0 + 256 (dx jj - dy ii) >= 0, i.e.
             // dx jj - dy ii >= ceil(-e0 / 256).
-            const int64_t threshold = ceil_div64(-e0, kSubpixelScale);
+            const int64_t threshold = -(e0 >> kSubpixelBits);  // ceil(-e0 / 256), exactly
             crossing[crossing_count++] = BlockEdge{pe.dx, -pe.dy, int32_t(-threshold)};
           }
           if (outside) continue;

@@ -3,15 +3,24 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
+
 #include "catmull/limits.h"
 
 namespace catmull::detail {
 
 namespace {
 
-// Floor and ceiling of a / b for b > 0.
-int64_t floor_div(int64_t a, int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
-int64_t ceil_div(int64_t a, int64_t b) { return -floor_div(-a, b); }
+// Round to nearest, ties to even (the default rounding mode), as int32.
+inline int32_t round_to_int(float v) {
+#if defined(__SSE__)
+  return _mm_cvtss_si32(_mm_set_ss(v));  // MXCSR's mode: round to nearest even
+#else
+  return int32_t(std::nearbyint(v));
+#endif
+}
 
 // Plane through values a[0..2] at the snapped vertices, in double, rounded
 // once to float.
@@ -56,8 +65,8 @@ SnappedVertex snap_vertex(const glm::vec4& clip, const SetupParams& p) {
   const float lo = float(kMinWindowCoord), hi = float(kMaxWindowCoord);
   s.valid = xw >= lo && xw <= hi && yw >= lo && yw <= hi;
   if (!s.valid) return s;
-  s.x = int32_t(std::nearbyint(xw * float(kSubpixelScale)));
-  s.y = int32_t(std::nearbyint(yw * float(kSubpixelScale)));
+  s.x = round_to_int(xw * float(kSubpixelScale));
+  s.y = round_to_int(yw * float(kSubpixelScale));
   if (p.reversed_z) {
     s.depth = z_ndc;  // clip z in [0, w]
   } else if (p.ndc_reversed) {
@@ -90,10 +99,13 @@ SetupResult setup_geometry(const SnappedVertex s_in[3], const SetupParams& param
   const int64_t max_xf = std::max({a.x, b.x, c.x});
   const int64_t min_yf = std::min({a.y, b.y, c.y});
   const int64_t max_yf = std::max({a.y, b.y, c.y});
-  const int64_t x_lo = std::max<int64_t>(0, ceil_div(min_xf - kSubpixelHalf, kSubpixelScale));
-  const int64_t x_hi = std::min<int64_t>(params.width - 1, floor_div(max_xf - kSubpixelHalf, kSubpixelScale));
-  const int64_t y_lo = std::max<int64_t>(0, ceil_div(min_yf - kSubpixelHalf, kSubpixelScale));
-  const int64_t y_hi = std::min<int64_t>(params.height - 1, floor_div(max_yf - kSubpixelHalf, kSubpixelScale));
+  // Floor and ceiling division by 256 as arithmetic shifts (exact for
+  // negative values too: >> rounds towards -infinity).
+  static_assert(kSubpixelScale == 1 << kSubpixelBits);
+  const int64_t x_lo = std::max<int64_t>(0, -((kSubpixelHalf - min_xf) >> kSubpixelBits));
+  const int64_t x_hi = std::min<int64_t>(params.width - 1, (max_xf - kSubpixelHalf) >> kSubpixelBits);
+  const int64_t y_lo = std::max<int64_t>(0, -((kSubpixelHalf - min_yf) >> kSubpixelBits));
+  const int64_t y_hi = std::min<int64_t>(params.height - 1, (max_yf - kSubpixelHalf) >> kSubpixelBits);
   if (x_lo > x_hi || y_lo > y_hi) return SetupResult::kEmpty;
 
   out.x[0] = a.x, out.x[1] = b.x, out.x[2] = c.x;

@@ -22,10 +22,12 @@ namespace catmull::detail {
 // v(dx, dy) = v0 + dvdx * dx + dvdy * dy, in float32, in that order; dx, dy
 // are the sample's offsets from snapped vertex 0 in pixels (exact: multiples
 // of 1/256 below 2^16).
+// (No default member initializers: setup writes the planes a frame needs
+// and nothing else, and a SetupTriangle is not zeroed for the others.)
 struct Plane {
-  float v0 = 0.0f;
-  float dvdx = 0.0f;
-  float dvdy = 0.0f;
+  float v0;
+  float dvdx;
+  float dvdy;
   float at(float dx, float dy) const {
     const float a = dvdx * dx;
     const float b = dvdy * dy;
@@ -48,6 +50,8 @@ struct TriangleGeometry {
 };
 
 struct SetupTriangle : TriangleGeometry {
+  SetupTriangle() {}  // leaves every field to setup (no zeroing of 336 bytes)
+  explicit SetupTriangle(const TriangleGeometry& g) : TriangleGeometry(g) {}
   uint32_t id;        // triangle id in the flattened scene
   uint32_t mesh;      // index of the mesh it came from
   Plane depth;        // window depth, before polygon offset
