@@ -97,7 +97,9 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
   auto needs = [&](int slot, int count) { return (mask >> slot) & ((1u << count) - 1); };
   const bool need_normal = needs(kVarNormal, 3) || o.shading == Shading::kGouraud;
   const bool need_color = needs(kVarColor, 4) != 0;
-  const bool need_face_n = need_normal || o.shading == Shading::kFlat;
+  // The face normal: for meshes without normals, and for flat and Gouraud
+  // shading (which read it whatever the mesh has).
+  const bool face_n_always = o.shading == Shading::kFlat || o.shading == Shading::kGouraud;
 
   chunk.triangles.clear();
   chunk.stats = RenderStats{};
@@ -150,7 +152,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
     // for flat and Gouraud shading. With --ndc the space is NDC, where z
     // points away from the viewer, so the same winding gives the opposite sign.
     glm::vec3 face_n(0.0f);
-    if (need_face_n) {
+    if (face_n_always || (need_normal && mesh.normals.empty())) {
       face_n = safe_normalize(glm::cross(*p[1] - *p[0], *p[2] - *p[0]));
       if (o.ndc) face_n = -face_n;
     }

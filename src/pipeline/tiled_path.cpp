@@ -115,9 +115,6 @@ struct TiledPath::TileState {
   uint64_t valid[kBlocksPerTile];
   float tile_min = 0.0f, tile_max = 0.0f;
   bool range_dirty = false;
-  // Batch shading scratch.
-  float dx[kBlockPixels], dy[kBlockPixels];
-  uint32_t rgba[kBlockPixels];
 };
 
 TiledPath::TiledPath() = default;
@@ -343,23 +340,15 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             }
             counters.shaded += uint64_t(bit_count(pass));
             if (!need_full) continue;
-            int n = 0;
-            for (uint64_t m = pass; m; m &= m - 1) {
-              const int p = std::countr_zero(m);
-              const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
-              fragment_aovs(fc, full, x, y);
-              ts.dx[n] = offset_x(full, x);
-              ts.dy[n] = offset_y(full, y);
-              ++n;
+            if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
+              for (uint64_t m = pass; m; m &= m - 1) {
+                const int p = std::countr_zero(m);
+                fragment_aovs(fc, full, x0 + p % kBlockSize, y0 + p / kBlockSize);
+              }
             }
             if (!shade) continue;
-            shade_batch(sb, ts.dx, ts.dy, n, ts.rgba);
-            n = 0;
-            for (uint64_t m = pass; m; m &= m - 1) {
-              const int p = std::countr_zero(m);
-              const size_t px = size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize);
-              std::memcpy(fb.color.data() + 4 * px, &ts.rgba[n++], 4);
-            }
+            shade_block(sb, args.fx, args.fy, pass,
+                        fb.color.data() + 4 * (size_t(y0) * size_t(width_) + size_t(x0)), 4 * size_t(width_));
           } else {
             for (uint64_t m = pass; m; m &= m - 1) {
               const int p = std::countr_zero(m);

@@ -11,9 +11,16 @@
 // approximate reciprocal or square root; comparisons keep the scalar NaN
 // behaviour (std::max(x, 0) returns x unless x < 0; clamps send NaN to 0).
 // The sRGB encode reproduces encode_srgb8's table lookup with gathers.
+//
+// shade_batch and shade_block share everything but their loops (RunJob):
+// the list loop loads the offsets and stores the colours contiguously, the
+// block loop makes the offsets of 8x8 block pixels from lane iotas (exactly
+// offset_x/offset_y) and stores each row of a vector straight into the
+// framebuffer, whole when the mask covers it, else masked.
 #include "shading/shade_batch.h"
 
 #include <algorithm>
+#include <bit>
 #include <cstring>
 
 #undef HWY_TARGET_INCLUDE
@@ -59,6 +66,21 @@ struct BatchContext {
 };
 
 enum class BatchKind { kColor, kBlinn, kPhong, kNormal };
+
+// Where a kernel loop gets its fragment offsets and puts their colours: the
+// compacted lists of shade_batch, or an 8x8 block of shade_block.
+struct ListJob {
+  const float* dx;
+  const float* dy;
+  size_t n;
+  uint32_t* rgba;
+};
+struct BlockJob {
+  int32_t fx, fy;  // pixel (0, 0), in 1/256 pixel
+  uint64_t mask;   // bit p: pixel (p % 8, p / 8)
+  uint8_t* color;  // pixel (0, 0)
+  size_t stride;   // bytes from one row to the next
+};
 
 }  // namespace catmull::detail
 #endif  // CATMULL_SHADE_BATCH_TYPES_
@@ -234,17 +256,29 @@ HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy) {
   }
 }
 
-// Whole vectors, then the tail padded with offset 0 in stack arrays.
+// The shading of one vector, for the job loops below.
 template <BatchKind kKind, bool kPerspective, bool kEyeAtInfinity>
-HWY_NOINLINE void ShadeLoop(const BatchContext& c, const float* HWY_RESTRICT dx,
-                            const float* HWY_RESTRICT dy, size_t n, uint32_t* HWY_RESTRICT rgba) {
+struct Shader {
+  const BatchContext* c;
+  HWY_INLINE VI operator()(DF d, VF dx, VF dy) const {
+    return ShadeVector<kKind, kPerspective, kEyeAtInfinity>(d, *c, dx, dy);
+  }
+};
+
+// shade_batch: whole vectors, then the tail padded with offset 0 in stack
+// arrays.
+template <class Shade>
+HWY_INLINE void RunJob(const ListJob& job, const Shade& shade) {
   const DF d;
   const DU du;
+  const float* HWY_RESTRICT dx = job.dx;
+  const float* HWY_RESTRICT dy = job.dy;
+  uint32_t* HWY_RESTRICT rgba = job.rgba;
+  const size_t n = job.n;
   const size_t lanes = hn::Lanes(d);
   size_t i = 0;
   for (; i + lanes <= n; i += lanes) {
-    const VI px = ShadeVector<kKind, kPerspective, kEyeAtInfinity>(d, c, hn::LoadU(d, dx + i),
-                                                                   hn::LoadU(d, dy + i));
+    const VI px = shade(d, hn::LoadU(d, dx + i), hn::LoadU(d, dy + i));
     hn::StoreU(hn::BitCast(du, px), du, rgba + i);
   }
   if (i < n) {
@@ -255,49 +289,161 @@ HWY_NOINLINE void ShadeLoop(const BatchContext& c, const float* HWY_RESTRICT dx,
     const size_t rest = n - i;
     std::memcpy(tx, dx + i, rest * sizeof(float));
     std::memcpy(ty, dy + i, rest * sizeof(float));
-    const VI px =
-        ShadeVector<kKind, kPerspective, kEyeAtInfinity>(d, c, hn::Load(d, tx), hn::Load(d, ty));
+    const VI px = shade(d, hn::Load(d, tx), hn::Load(d, ty));
     hn::Store(hn::BitCast(du, px), du, out);
     std::memcpy(rgba + i, out, rest * sizeof(uint32_t));
   }
 }
 
-template <BatchKind kKind>
-void ShadeKind(const BatchContext& c, bool perspective, bool eye_at_infinity, const float* dx,
-               const float* dy, size_t n, uint32_t* rgba) {
-  if (perspective) {
-    if (eye_at_infinity) {
-      ShadeLoop<kKind, true, true>(c, dx, dy, n, rgba);
-    } else {
-      ShadeLoop<kKind, true, false>(c, dx, dy, n, rgba);
-    }
-  } else {
-    if (eye_at_infinity) {
-      ShadeLoop<kKind, false, true>(c, dx, dy, n, rgba);
-    } else {
-      ShadeLoop<kKind, false, false>(c, dx, dy, n, rgba);
+#if !HWY_HAVE_SCALABLE && HWY_TARGET != HWY_SCALAR
+#define CATMULL_SHADE_BLOCK_SEGMENTS 1
+// Stores the pixels of `bits` (bit k: lane k) of a row segment of
+// Lanes(ds) <= 8 pixels at dst: a whole-vector store when all are set,
+// else a masked store where the target has a real one (it writes only the
+// masked lanes), else pixel by pixel.
+template <class DS>
+HWY_INLINE void StoreSegment(DS ds, hn::Vec<DS> px, uint32_t bits, uint8_t* HWY_RESTRICT dst) {
+  constexpr size_t kLanes = hn::MaxLanes(DS());
+  static_assert(kLanes <= 8, "a segment lies in one row");
+  if (bits == (1u << kLanes) - 1) {
+    const hn::Repartition<uint8_t, DS> d8;  // no alignment needed
+    hn::StoreU(hn::BitCast(d8, px), d8, dst);
+    return;
+  }
+  if (bits == 0) return;
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
+  // vpmaskmovd / vmovdqu32 with a mask: unaligned, writes nothing else.
+  const uint8_t mask_bytes[8] = {uint8_t(bits)};
+  hn::BlendedStore(px, hn::LoadMaskBits(ds, mask_bytes), ds, reinterpret_cast<uint32_t*>(dst));
+#else
+  HWY_ALIGN uint32_t out[kLanes];
+  hn::Store(px, ds, out);
+  for (uint32_t m = bits; m; m &= m - 1) {
+    const int k = std::countr_zero(m);
+    std::memcpy(dst + 4 * k, out + k, 4);
+  }
+#endif
+}
+#else
+#define CATMULL_SHADE_BLOCK_SEGMENTS 0
+#endif
+
+// shade_block: the vectors of Lanes(d) pixels in block order (p = 8 row +
+// column) that hold a pixel of the mask, offsets from integer iotas.
+template <class Shade>
+HWY_INLINE void RunJob(const BlockJob& job, const Shade& shade) {
+  const DF d;
+  const DI di;
+  const DU du;
+  constexpr size_t kMax = hn::MaxLanes(DF());
+  const size_t lanes = hn::Lanes(d);
+  const uint64_t mask = job.mask;
+  const size_t stride = job.stride;
+  uint8_t* HWY_RESTRICT color = job.color;
+  // The offsets of lane k as pixel p = k (column k & 7, row k >> 3; beyond
+  // row 7 on a target wider than the block: finite, never stored), i.e.
+  // offset_x/offset_y: float(fx + 256 column) * (1 / 256), exactly. Vector
+  // v (pixels v .. v + lanes - 1) adds v & 7 columns (lanes < 8) and v >> 3
+  // rows: the sum of two multiples of 1/256 below 2^16 in magnitude, also
+  // exact, so it is the offset of the pixel itself.
+  const VI iota = hn::Iota(di, 0);
+  const VF scale = hn::Set(d, 1.0f / 256.0f);
+  const VF dx0 = hn::Mul(
+      hn::ConvertTo(d, hn::Add(hn::Set(di, job.fx), hn::ShiftLeft<8>(hn::And(iota, hn::Set(di, 7))))),
+      scale);
+  const VF dy0 =
+      hn::Mul(hn::ConvertTo(d, hn::Add(hn::Set(di, job.fy), hn::ShiftLeft<8>(hn::ShiftRight<3>(iota)))),
+              scale);
+  const uint64_t vector_bits = lanes >= 64 ? ~uint64_t{0} : (uint64_t{1} << lanes) - 1;
+  for (size_t v = 0; v < 64; v += lanes) {
+    const uint64_t bits = (mask >> v) & vector_bits;
+    if (bits == 0) continue;
+    const VF dx = (v & 7) == 0 ? dx0 : hn::Add(dx0, hn::Set(d, float(v & 7)));
+    const VF dy = v < 8 ? dy0 : hn::Add(dy0, hn::Set(d, float(v >> 3)));
+    const auto px = hn::BitCast(du, shade(d, dx, dy));
+    uint8_t* HWY_RESTRICT dst = color + (v / 8) * stride + 4 * (v % 8);
+#if CATMULL_SHADE_BLOCK_SEGMENTS
+    if constexpr (kMax <= 8) {  // one row or part of one
+      StoreSegment(du, px, uint32_t(bits), dst);
+    } else if constexpr (kMax == 16) {  // two rows
+      const hn::Half<DU> dh;
+      StoreSegment(dh, hn::LowerHalf(dh, px), uint32_t(bits) & 0xFF, dst);
+      StoreSegment(dh, hn::UpperHalf(dh, px), uint32_t(bits >> 8), dst + stride);
+    } else
+#endif
+    {
+      // Any other width: through a stack copy, row by row.
+      HWY_ALIGN uint32_t out[kMax];
+      hn::Store(px, du, out);
+      for (size_t k = 0; k < lanes && v + k < 64; k += 8) {
+        const uint32_t row_bits = uint32_t(bits >> k) & 0xFF;
+        uint8_t* HWY_RESTRICT row_dst = dst + (k / 8) * stride;
+        if (row_bits == 0xFF) {
+          std::memcpy(row_dst, out + k, 32);
+        } else {
+          for (uint32_t m = row_bits; m; m &= m - 1) {
+            const int q = std::countr_zero(m);
+            std::memcpy(row_dst + 4 * q, out + k + q, 4);
+          }
+        }
+      }
     }
   }
 }
 
-// The per-target entry point (kUnlit, kGouraud, kBlinn, kPhong, kNormal).
-void ShadeBatchTarget(const BatchContext& c, Shading mode, bool perspective, bool eye_at_infinity,
-                      const float* dx, const float* dy, size_t n, uint32_t* rgba) {
+template <BatchKind kKind, bool kPerspective, bool kEyeAtInfinity, class Job>
+HWY_NOINLINE void ShadeLoop(const BatchContext& c, const Job& job) {
+  RunJob(job, Shader<kKind, kPerspective, kEyeAtInfinity>{&c});
+}
+
+template <BatchKind kKind, class Job>
+void ShadeKind(const BatchContext& c, bool perspective, bool eye_at_infinity, const Job& job) {
+  if (perspective) {
+    if (eye_at_infinity) {
+      ShadeLoop<kKind, true, true>(c, job);
+    } else {
+      ShadeLoop<kKind, true, false>(c, job);
+    }
+  } else {
+    if (eye_at_infinity) {
+      ShadeLoop<kKind, false, true>(c, job);
+    } else {
+      ShadeLoop<kKind, false, false>(c, job);
+    }
+  }
+}
+
+// kUnlit, kGouraud, kBlinn, kPhong, kNormal.
+template <class Job>
+void ShadeMode(const BatchContext& c, Shading mode, bool perspective, bool eye_at_infinity,
+               const Job& job) {
   switch (mode) {
     case Shading::kBlinn:
-      ShadeKind<BatchKind::kBlinn>(c, perspective, eye_at_infinity, dx, dy, n, rgba);
+      ShadeKind<BatchKind::kBlinn>(c, perspective, eye_at_infinity, job);
       break;
     case Shading::kPhong:
-      ShadeKind<BatchKind::kPhong>(c, perspective, eye_at_infinity, dx, dy, n, rgba);
+      ShadeKind<BatchKind::kPhong>(c, perspective, eye_at_infinity, job);
       break;
     case Shading::kNormal:  // no lighting: the eye does not matter
-      ShadeKind<BatchKind::kNormal>(c, perspective, true, dx, dy, n, rgba);
+      ShadeKind<BatchKind::kNormal>(c, perspective, true, job);
       break;
     default:  // kUnlit, kGouraud: the colour varyings
-      ShadeKind<BatchKind::kColor>(c, perspective, true, dx, dy, n, rgba);
+      ShadeKind<BatchKind::kColor>(c, perspective, true, job);
       break;
   }
 }
+
+// The per-target entry points.
+void ShadeBatchTarget(const BatchContext& c, Shading mode, bool perspective, bool eye_at_infinity,
+                      const ListJob& job) {
+  ShadeMode(c, mode, perspective, eye_at_infinity, job);
+}
+void ShadeBlockTarget(const BatchContext& c, Shading mode, bool perspective, bool eye_at_infinity,
+                      const BlockJob& job) {
+  ShadeMode(c, mode, perspective, eye_at_infinity, job);
+}
+
+#undef CATMULL_SHADE_BLOCK_SEGMENTS
 
 }  // namespace catmull::detail::HWY_NAMESPACE
 HWY_AFTER_NAMESPACE();
@@ -306,6 +452,7 @@ HWY_AFTER_NAMESPACE();
 namespace catmull::detail {
 
 HWY_EXPORT(ShadeBatchTarget);
+HWY_EXPORT(ShadeBlockTarget);
 
 namespace {
 
@@ -352,27 +499,20 @@ const SrgbTables& srgb_tables() {
   return tables;
 }
 
-}  // namespace
+// The built-in modes without varyings: kFlat, and those shade_fragment
+// paints black, as one colour.
+bool constant_colour(const ShadeBatch& b, const Lighting& lighting, uint32_t& px) {
+  if (b.mode == Shading::kUnlit || b.mode == Shading::kGouraud || b.mode == Shading::kBlinn ||
+      b.mode == Shading::kPhong || b.mode == Shading::kNormal)
+    return false;
+  const float var[kNumVaryings] = {};
+  uint8_t out[4];
+  shade_fragment(b.mode, var, glm::vec4(0.0f), b.tri->back_facing, b.tri->flat_color, lighting, out);
+  std::memcpy(&px, out, 4);
+  return true;
+}
 
-void shade_batch(const ShadeBatch& b, const float* dx, const float* dy, int n, uint32_t* rgba) {
-  if (n <= 0) return;
-  const SetupTriangle& t = *b.tri;
-  static const Lighting kNoLighting;  // for a caller that leaves it null in an unlit mode
-  const Lighting& lighting = b.lighting ? *b.lighting : kNoLighting;
-  const bool simd = b.mode == Shading::kUnlit || b.mode == Shading::kGouraud ||
-                    b.mode == Shading::kBlinn || b.mode == Shading::kPhong ||
-                    b.mode == Shading::kNormal;
-  if (!simd) {
-    // kFlat (and the modes shade_fragment paints black) ignore the
-    // varyings: one colour for the whole batch.
-    const float var[kNumVaryings] = {};
-    uint8_t out[4];
-    shade_fragment(b.mode, var, glm::vec4(0.0f), t.back_facing, t.flat_color, lighting, out);
-    uint32_t px;
-    std::memcpy(&px, out, 4);
-    for (int i = 0; i < n; ++i) rgba[i] = px;
-    return;
-  }
+BatchContext make_context(const SetupTriangle& t, const Lighting& lighting) {
   BatchContext c;
   c.tri = &t;
   c.light_dir = lighting.light_dir;
@@ -380,8 +520,52 @@ void shade_batch(const ShadeBatch& b, const float* dx, const float* dy, int n, u
   c.half_inf = safe_normalize(lighting.light_dir + lighting.light_dir);  // view_dir is L
   c.normal_sign = t.back_facing ? -0.0f : 0.0f;
   c.srgb = &srgb_tables();
+  return c;
+}
+
+const Lighting& lighting_of(const ShadeBatch& b) {
+  static const Lighting kNoLighting;  // for a caller that leaves it null in an unlit mode
+  return b.lighting ? *b.lighting : kNoLighting;
+}
+
+}  // namespace
+
+void shade_batch(const ShadeBatch& b, const float* dx, const float* dy, int n, uint32_t* rgba) {
+  if (n <= 0) return;
+  const Lighting& lighting = lighting_of(b);
+  uint32_t px;
+  if (constant_colour(b, lighting, px)) {
+    for (int i = 0; i < n; ++i) rgba[i] = px;
+    return;
+  }
+  const BatchContext c = make_context(*b.tri, lighting);
   HWY_DYNAMIC_DISPATCH(ShadeBatchTarget)
-  (c, b.mode, b.perspective, lighting.eye_at_infinity, dx, dy, size_t(n), rgba);
+  (c, b.mode, b.perspective, lighting.eye_at_infinity, ListJob{dx, dy, size_t(n), rgba});
+}
+
+void shade_block(const ShadeBatch& b, int32_t fx, int32_t fy, uint64_t mask, uint8_t* color,
+                 size_t stride_bytes) {
+  if (mask == 0) return;
+  const Lighting& lighting = lighting_of(b);
+  uint32_t px;
+  if (constant_colour(b, lighting, px)) {
+    uint32_t row_px[8];
+    for (uint32_t& q : row_px) q = px;
+    for (int row = 0; row < 8; ++row) {
+      const uint32_t bits = uint32_t(mask >> (8 * row)) & 0xFF;
+      uint8_t* dst = color + size_t(row) * stride_bytes;
+      if (bits == 0xFF) {
+        std::memcpy(dst, row_px, sizeof(row_px));
+      } else {
+        for (uint32_t m = bits; m; m &= m - 1) std::memcpy(dst + 4 * std::countr_zero(m), &px, 4);
+      }
+    }
+    return;
+  }
+  const BatchContext c = make_context(*b.tri, lighting);
+  HWY_DYNAMIC_DISPATCH(ShadeBlockTarget)
+  (c, b.mode, b.perspective, lighting.eye_at_infinity,
+   BlockJob{fx, fy, mask, color, stride_bytes});
 }
 
 }  // namespace catmull::detail

@@ -4,6 +4,7 @@
 // (Plane::at, perspective divide, shade_fragment) on every SIMD target.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "catmull/options.h"
@@ -35,5 +36,19 @@ inline bool can_shade_batch(Shading mode) {
 // shade_fragment(mode, var, base, tri->back_facing, tri->flat_color, ...).
 // dx, dy and rgba need no alignment; n may be anything >= 0.
 void shade_batch(const ShadeBatch& b, const float* dx, const float* dy, int n, uint32_t* rgba);
+
+// Shades the pixels of `mask` (bit p: block pixel (p % 8, p / 8), the
+// numbering of raster/block_kernels.h) of an 8x8 block whose pixel (0, 0)
+// has sample offsets fx / 256, fy / 256 from snapped vertex 0 (fx =
+// sample_fixed(x0) - tri->x[0], fy likewise), and stores each as RGBA8 at
+// color + row * stride_bytes + 4 * column. Pixels not in `mask` are not
+// written (not even with their old value). The colours are exactly those
+// shade_batch gives for dx = float(fx + 256 * column) * (1.0f / 256), dy =
+// float(fy + 256 * row) * (1.0f / 256), i.e. offset_x/offset_y of the
+// pixel (exact: |fx| + 256 * 7 < 2^24). No compaction: the offsets come
+// from lane iotas, and full rows are stored with whole-vector stores.
+// color needs no alignment; rows must not overlap (stride_bytes >= 32).
+void shade_block(const ShadeBatch& b, int32_t fx, int32_t fy, uint64_t mask, uint8_t* color,
+                 size_t stride_bytes);
 
 }  // namespace catmull::detail

@@ -6,12 +6,15 @@
 // hostile varyings (zero-length and huge normals, colours outside [0, 1],
 // NaN). Batch sizes cover the empty batch, the masked tail and whole
 // vectors of every width. A hand-computed Blinn-Phong colour checks that the
-// shared answer is the right one.
+// shared answer is the right one. shade_block, the dense 8x8 entry point,
+// must write exactly shade_batch's colours of the compacted mask into the
+// block and nothing else, for every kind of mask, stride and alignment.
 #include "shading/shade_batch.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -22,6 +25,7 @@
 #include <vector>
 
 #include "catmull/simd.h"
+#include "raster/edge_function.h"
 #include "setup/triangle_setup.h"
 #include "shading/shading.h"
 
@@ -244,6 +248,181 @@ TEST(ShadeBatch, MatchesScalarOnEveryTargetPerspective) {
 
 TEST(ShadeBatch, MatchesScalarOnEveryTargetAffine) {
   check_all_targets(Interpolation::kAffine, 98765u);
+}
+
+// ---- shade_block ------------------------------------------------------------
+
+// The masks a block may come with: none, all, single pixels, whole rows and
+// columns, checkerboards, the triangle-edge shapes (a staircase), holes, and
+// random ones of several densities.
+std::vector<uint64_t> block_masks(std::mt19937& rng) {
+  std::vector<uint64_t> masks = {0,
+                                 ~uint64_t{0},
+                                 1,
+                                 uint64_t{1} << 63,
+                                 uint64_t{1} << 7,
+                                 uint64_t{1} << 56,
+                                 uint64_t{0xFF},
+                                 uint64_t{0xFF} << 56,
+                                 0x0101010101010101ull,
+                                 0x8080808080808080ull,
+                                 0xAA55AA55AA55AA55ull,
+                                 0x55AA55AA55AA55AAull,
+                                 0x00FF00FF00FF00FFull,
+                                 0x0F0F0F0F0F0F0F0Full,
+                                 0xF0F0F0F0F0F0F0F0ull,
+                                 ~uint64_t{0} ^ (uint64_t{1} << 37)};
+  uint64_t stair = 0;  // pixel (column, row) with column <= row
+  for (int row = 0; row < 8; ++row) stair |= uint64_t((2u << row) - 1) << (8 * row);
+  masks.push_back(stair);
+  masks.push_back(~stair);
+  std::uniform_int_distribution<int> bit(0, 63), row(0, 7);
+  masks.push_back(uint64_t{1} << bit(rng));
+  masks.push_back(uint64_t{0xFF} << (8 * row(rng)));
+  std::uniform_int_distribution<uint64_t> any;
+  masks.push_back(any(rng));
+  masks.push_back(any(rng) & any(rng) & any(rng));  // sparse
+  masks.push_back(any(rng) | any(rng) | any(rng));  // dense
+  return masks;
+}
+
+// Every target: shade_block's block against shade_batch of the compacted
+// mask, pixel by pixel, with the pixels outside the mask (and the bytes
+// between rows, before and after the block) left at a sentinel.
+void check_block_all_targets(Interpolation interpolation, uint32_t seed) {
+  constexpr int kBlockCases = 24;
+  const std::vector<Case> cases = make_cases(interpolation, seed, kBlockCases);
+  const std::vector<std::string> targets = simd_targets();
+  ASSERT_FALSE(targets.empty());
+  std::mt19937 rng(seed ^ 0x5EEDu);
+  constexpr uint8_t kSentinel = 0xA5;
+  constexpr size_t kStrides[] = {32, 36, 44, 64, 1024};
+  constexpr size_t kGuard = 16;  // sentinel bytes before and after the block
+  std::vector<uint8_t> buffer;
+  float dx[64], dy[64];
+  uint32_t want[64];
+  int compared = 0;
+  for (size_t ci = 0; ci < cases.size(); ++ci) {
+    const Case& cs = cases[ci];
+    const std::vector<uint64_t> masks = block_masks(rng);
+    // A block of the bounding box, or (every fourth case) one far outside
+    // it, where perspective 1/w changes sign and the varyings blow up.
+    std::uniform_int_distribution<int> bx(cs.tri.min_x - 7, cs.tri.max_x);
+    std::uniform_int_distribution<int> by(cs.tri.min_y - 7, cs.tri.max_y);
+    int x0 = bx(rng), y0 = by(rng);
+    if (ci % 4 == 3) {
+      x0 += (ci % 8 == 3 ? -20000 : 20000);
+      y0 += (ci % 8 == 3 ? 15000 : -15000);
+    }
+    const int32_t fx = int32_t(sample_fixed(x0) - cs.tri.x[0]);
+    const int32_t fy = int32_t(sample_fixed(y0) - cs.tri.y[0]);
+    for (const Shading mode : kModes) {
+      const bool lit = mode == Shading::kBlinn || mode == Shading::kPhong;
+      for (const bool back : {false, true}) {
+        for (const bool infinite : {false, true}) {
+          if (!lit && (back || infinite) && ci % 4 != 0) continue;
+          SetupTriangle tri = cs.tri;
+          tri.back_facing = back;
+          ShadeBatch b;
+          b.tri = &tri;
+          b.mode = mode;
+          b.perspective = interpolation == Interpolation::kPerspective;
+          b.lighting = infinite ? &cs.lights.infinite : &cs.lights.finite;
+          for (const std::string& target : targets) {
+            ASSERT_TRUE(set_simd_target(target)) << target;
+            for (size_t mi = 0; mi < masks.size(); ++mi) {
+              const uint64_t mask = masks[mi];
+              const size_t stride = kStrides[(ci + mi) % std::size(kStrides)];
+              const size_t misalign = (ci + mi) % 5;  // 0..4 bytes: any alignment
+              // The compacted list, as the tiled path builds it.
+              int n = 0;
+              for (uint64_t m = mask; m; m &= m - 1) {
+                const int p = std::countr_zero(m);
+                dx[n] = float(fx + 256 * (p % 8)) * (1.0f / 256);
+                dy[n] = float(fy + 256 * (p / 8)) * (1.0f / 256);
+                ++n;
+              }
+              shade_batch(b, dx, dy, n, want);
+              buffer.assign(kGuard + misalign + 7 * stride + 32 + kGuard, kSentinel);
+              uint8_t* block = buffer.data() + kGuard + misalign;
+              shade_block(b, fx, fy, mask, block, stride);
+              compared += n;
+              // Expected bytes of the whole buffer.
+              int k = 0, bad = 0;
+              for (size_t i = 0; i < buffer.size() && bad < 3; ++i) {
+                const ptrdiff_t off = ptrdiff_t(i) - ptrdiff_t(kGuard + misalign);
+                uint8_t expect = kSentinel;
+                int pixel = -1;
+                if (off >= 0 && size_t(off) % stride < 32 && size_t(off) / stride < 8) {
+                  const int p = int(size_t(off) / stride) * 8 + int(size_t(off) % stride) / 4;
+                  if (mask >> p & 1) {
+                    pixel = p;
+                    k = std::popcount(mask & ((uint64_t{1} << p) - 1));
+                    expect = uint8_t(want[k] >> (8 * (size_t(off) % 4)));
+                  }
+                }
+                if (buffer[i] != expect) {
+                  ++bad;
+                  ADD_FAILURE() << target << " " << mode_name(mode)
+                                << (b.perspective ? " perspective" : " affine")
+                                << (back ? " back" : " front")
+                                << (infinite ? " eye-at-infinity" : " eye") << " case " << ci
+                                << " mask 0x" << std::hex << mask << std::dec << " stride "
+                                << stride << " misalign " << misalign << ": byte " << i
+                                << (pixel >= 0 ? " of pixel " + std::to_string(pixel)
+                                               : std::string(" outside the mask"))
+                                << " is " << int(buffer[i]) << ", want " << int(expect);
+                }
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+  set_simd_target("");
+  EXPECT_GT(compared, 100000);
+}
+
+TEST(ShadeBlock, MatchesShadeBatchOnEveryTargetPerspective) {
+  check_block_all_targets(Interpolation::kPerspective, 2468u);
+}
+
+TEST(ShadeBlock, MatchesShadeBatchOnEveryTargetAffine) {
+  check_block_all_targets(Interpolation::kAffine, 13579u);
+}
+
+// A full block against the scalar path directly (shade_fragment at each
+// pixel's offset_x/offset_y), so that the chain shade_block = shade_batch =
+// scalar is checked end to end on every target.
+TEST(ShadeBlock, FullBlockMatchesScalar) {
+  const std::vector<Case> cases = make_cases(Interpolation::kPerspective, 777u, 8);
+  for (const Case& cs : cases) {
+    const int x0 = cs.tri.min_x, y0 = cs.tri.min_y;
+    const int32_t fx = int32_t(sample_fixed(x0) - cs.tri.x[0]);
+    const int32_t fy = int32_t(sample_fixed(y0) - cs.tri.y[0]);
+    float dx[64], dy[64];
+    for (int p = 0; p < 64; ++p) {
+      dx[p] = float(sample_fixed(x0 + p % 8) - cs.tri.x[0]) * (1.0f / kSubpixelScale);
+      dy[p] = float(sample_fixed(y0 + p / 8) - cs.tri.y[0]) * (1.0f / kSubpixelScale);
+    }
+    for (const Shading mode : kModes) {
+      ShadeBatch b;
+      b.tri = &cs.tri;
+      b.mode = mode;
+      b.lighting = &cs.lights.finite;
+      uint32_t want[64];
+      shade_scalar(b, dx, dy, 64, want);
+      for (const std::string& target : simd_targets()) {
+        ASSERT_TRUE(set_simd_target(target));
+        uint32_t got[64];
+        shade_block(b, fx, fy, ~uint64_t{0}, reinterpret_cast<uint8_t*>(got), 32);
+        for (int p = 0; p < 64; ++p)
+          EXPECT_EQ(got[p], want[p]) << target << " " << mode_name(mode) << " pixel " << p;
+      }
+    }
+  }
+  set_simd_target("");
 }
 
 // sRGB encoding of a linear value, from the curve in double.
