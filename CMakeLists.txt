@@ -57,6 +57,7 @@ add_library(catmull
   src/raster/block_kernels.cpp
   src/threading/pool.cpp
   src/texture/texture.cpp
+  src/texture/sample_batch.cpp
   src/simd/simd_targets.cpp
   src/shading/shade_batch.cpp
 )

@@ -97,6 +97,29 @@ void main() {
 }
 )";
 
+// Visibility only (kNone): the triangle id, gl_PrimitiveID (restarting at 0
+// in every draw) plus the mesh's first id, and the eye depth along the view
+// axis: gl_FragCoord.w is the interpolated 1 / w_clip and w_clip = -z_eye
+// (llvmpipe-notes.md, "Depth from the reference").
+constexpr const char* kVisibilityVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_position;
+uniform mat4 u_clip_from_world;
+void main() {
+  vec4 c = u_clip_from_world * vec4(a_position, 1.0);
+  gl_Position = vec4(c.x, -c.y, c.z, c.w);
+}
+)";
+
+constexpr const char* kVisibilityFragmentShader = R"(#version 330 core
+uniform uint u_first_id;
+layout(location = 0) out uint o_id;
+layout(location = 1) out float o_eye_depth;
+void main() {
+  o_id = uint(gl_PrimitiveID) + u_first_id;
+  o_eye_depth = 1.0 / gl_FragCoord.w;
+}
+)";
+
 struct Vertex {
   glm::vec3 position;
   glm::vec3 normal;
@@ -138,6 +161,7 @@ GlPeer::~GlPeer() {
   if (vao_ != 0) glDeleteVertexArrays(1, &vao_);
   if (blinn_program_ != 0) glDeleteProgram(blinn_program_);
   if (unlit_program_ != 0) glDeleteProgram(unlit_program_);
+  if (visibility_program_ != 0) glDeleteProgram(visibility_program_);
 }
 
 Result<void> GlPeer::init() {
@@ -160,6 +184,11 @@ Result<void> GlPeer::init() {
     glUseProgram(program);
     glUniform1i(glGetUniformLocation(program, "u_texture"), 0);  // texture unit 0
   }
+  Result<GLuint> visibility = link_program(kVisibilityVertexShader, kVisibilityFragmentShader);
+  if (!visibility) return visibility.error();
+  visibility_program_ = visibility.value();
+  visibility_clip_location_ = glGetUniformLocation(visibility_program_, "u_clip_from_world");
+  visibility_first_id_location_ = glGetUniformLocation(visibility_program_, "u_first_id");
   glUseProgram(0);
   glGenVertexArrays(1, &vao_);
 
@@ -180,7 +209,10 @@ void GlPeer::release_targets() {
   if (fbo_ != 0) glDeleteFramebuffers(1, &fbo_);
   if (color_tex_ != 0) glDeleteTextures(1, &color_tex_);
   if (depth_rb_ != 0) glDeleteRenderbuffers(1, &depth_rb_);
-  fbo_ = color_tex_ = depth_rb_ = 0;
+  if (visibility_fbo_ != 0) glDeleteFramebuffers(1, &visibility_fbo_);
+  if (id_tex_ != 0) glDeleteTextures(1, &id_tex_);
+  if (eye_depth_tex_ != 0) glDeleteTextures(1, &eye_depth_tex_);
+  fbo_ = color_tex_ = depth_rb_ = visibility_fbo_ = id_tex_ = eye_depth_tex_ = 0;
   width_ = height_ = 0;
 }
 
@@ -188,15 +220,19 @@ Result<void> GlPeer::upload(const Scene& scene, const Camera& camera, int width,
   release_scene();
   std::vector<Vertex> vertices;
   std::vector<uint32_t> indices;
+  uint32_t first_id = 0;  // catmull's ids: triangles in mesh order, then index order
   for (const Mesh& mesh : scene.meshes) {
     DrawRange range;
     range.first_index = indices.size();
     range.offset = mesh.polygon_offset;
+    range.first_id = first_id;
+    first_id += uint32_t(mesh.triangle_count());
     const uint32_t base = uint32_t(vertices.size());
     if (!mesh.normals.empty()) {
       for (uint32_t i = 0; i < mesh.positions.size(); ++i)
         vertices.push_back(Vertex{mesh.positions[i], mesh.normals[i], base_color(mesh, i), uv_of(mesh, i)});
-      for (uint32_t idx : mesh.indices) indices.push_back(base + idx);
+      // Whole triangles only, as catmull (triangle_count() = indices / 3).
+      for (size_t k = 0; k < 3 * mesh.triangle_count(); ++k) indices.push_back(base + mesh.indices[k]);
     } else {
       // Face normals (counter-clockwise front), as catmull uses for meshes
       // without normals: one vertex per corner.
@@ -276,11 +312,18 @@ Result<void> GlPeer::upload(const Scene& scene, const Camera& camera, int width,
 
   if (fbo_ != 0 && width == width_ && height == height_) return {};
   release_targets();
-  glGenTextures(1, &color_tex_);
-  glBindTexture(GL_TEXTURE_2D, color_tex_);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, width, height, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  auto make_texture = [&](GLenum internal_format, GLenum format, GLenum type) {
+    GLuint t = 0;
+    glGenTextures(1, &t);
+    glBindTexture(GL_TEXTURE_2D, t);
+    glTexImage2D(GL_TEXTURE_2D, 0, GLint(internal_format), width, height, 0, format, type, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    return t;
+  };
+  color_tex_ = make_texture(GL_SRGB8_ALPHA8, GL_RGBA, GL_UNSIGNED_BYTE);
+  id_tex_ = make_texture(GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT);
+  eye_depth_tex_ = make_texture(GL_R32F, GL_RED, GL_FLOAT);
   glBindTexture(GL_TEXTURE_2D, 0);
   glGenRenderbuffers(1, &depth_rb_);
   glBindRenderbuffer(GL_RENDERBUFFER, depth_rb_);
@@ -294,16 +337,57 @@ Result<void> GlPeer::upload(const Scene& scene, const Camera& camera, int width,
     release_targets();
     return make_error("GL peer: framebuffer incomplete");
   }
+  // kNone: ids and eye depth, the same depth buffer (the draw buffers are
+  // framebuffer state, set once here).
+  glGenFramebuffers(1, &visibility_fbo_);
+  glBindFramebuffer(GL_FRAMEBUFFER, visibility_fbo_);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, id_tex_, 0);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, eye_depth_tex_, 0);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb_);
+  const GLenum visibility_buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  glDrawBuffers(2, visibility_buffers);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    release_targets();
+    return make_error("GL peer: visibility framebuffer incomplete");
+  }
   width_ = width;
   height_ = height;
   glViewport(0, 0, width, height);
   return gl_check("creating the framebuffer");
 }
 
+Result<void> GlPeer::draw_visibility() {
+  glBindFramebuffer(GL_FRAMEBUFFER, visibility_fbo_);
+  const GLuint clear_id[4] = {kClearId, 0, 0, 0};
+  const GLfloat clear_eye_depth[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  const GLfloat clear_depth = 1.0f;
+  glClearBufferuiv(GL_COLOR, 0, clear_id);
+  glClearBufferfv(GL_COLOR, 1, clear_eye_depth);
+  glClearBufferfv(GL_DEPTH, 0, &clear_depth);
+  glBindVertexArray(vao_);
+  glUseProgram(visibility_program_);
+  glUniformMatrix4fv(visibility_clip_location_, 1, GL_FALSE, &clip_from_world_[0][0]);
+  for (const DrawRange& range : ranges_) {
+    if (range.index_count == 0) continue;
+    glUniform1ui(visibility_first_id_location_, range.first_id);
+    const bool offset = range.offset.factor != 0.0f || range.offset.units != 0.0f;
+    if (offset) {
+      glEnable(GL_POLYGON_OFFSET_FILL);
+      glPolygonOffset(range.offset.factor, range.offset.units);
+    }
+    glDrawElements(GL_TRIANGLES, GLsizei(range.index_count), GL_UNSIGNED_INT,
+                   reinterpret_cast<const void*>(range.first_index * sizeof(uint32_t)));
+    if (offset) glDisable(GL_POLYGON_OFFSET_FILL);
+  }
+  glFinish();
+  return gl_check("drawing ids");
+}
+
 Result<void> GlPeer::draw(Shading shading, glm::vec4 background) {
   if (fbo_ == 0) return make_error("GL peer: draw before upload");
+  if (shading == Shading::kNone) return draw_visibility();
   const bool blinn = shading == Shading::kBlinn;
-  if (!blinn && shading != Shading::kUnlit) return make_error("GL peer: only blinn and unlit shading");
+  if (!blinn && shading != Shading::kUnlit) return make_error("GL peer: only blinn, unlit and none shading");
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
   const GLfloat clear_color[4] = {background.r, background.g, background.b, background.a};
   const GLfloat clear_depth = 1.0f;
@@ -347,6 +431,28 @@ Result<std::vector<uint8_t>> GlPeer::read_color() {
   glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
   if (Result<void> r = gl_check("reading back"); !r) return r.error();
   return rgba;
+}
+
+Result<std::vector<uint32_t>> GlPeer::read_ids() {
+  if (visibility_fbo_ == 0) return make_error("GL peer: read before upload");
+  std::vector<uint32_t> ids(size_t(width_) * size_t(height_));
+  glBindFramebuffer(GL_FRAMEBUFFER, visibility_fbo_);
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glReadPixels(0, 0, width_, height_, GL_RED_INTEGER, GL_UNSIGNED_INT, ids.data());
+  if (Result<void> r = gl_check("reading ids back"); !r) return r.error();
+  return ids;
+}
+
+Result<std::vector<float>> GlPeer::read_eye_depth() {
+  if (visibility_fbo_ == 0) return make_error("GL peer: read before upload");
+  std::vector<float> depth(size_t(width_) * size_t(height_));
+  glBindFramebuffer(GL_FRAMEBUFFER, visibility_fbo_);
+  glReadBuffer(GL_COLOR_ATTACHMENT1);
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glReadPixels(0, 0, width_, height_, GL_RED, GL_FLOAT, depth.data());
+  if (Result<void> r = gl_check("reading eye depth back"); !r) return r.error();
+  return depth;
 }
 
 }  // namespace catmull::bench

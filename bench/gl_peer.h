@@ -13,11 +13,18 @@
 // times the material's base colour texture where it has one (catmull's mip
 // chain uploaded as RGBA32F, sampled with the material's wrap and filter);
 // meshes without normals get face normals (their vertices are expanded).
+// kNone is visibility only, catmull's Shading::kNone with kAovDepth | kAovId:
+// a second FBO (the same DEPTH_COMPONENT32F renderbuffer) with an R32UI
+// colour target of triangle ids (uint(gl_PrimitiveID) + the mesh's first
+// id, catmull's flattened-scene numbering; cleared to kNoTriangle) and an
+// R32F target of eye depth (1 / gl_FragCoord.w, cleared to 0), both written
+// through glDrawBuffers; no colour.
 //
 // LP_NUM_THREADS is read by llvmpipe when the context is created: set it
 // before GlPeer::create().
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,6 +42,8 @@ class GlPeer {
   // Creates the EGL display and context and the two programs, and makes the
   // context current on the calling thread. An Error names what failed.
   static Result<std::unique_ptr<GlPeer>> create();
+  // What the kNone id target is cleared to (read_ids() where empty).
+  static constexpr uint32_t kClearId = kNoTriangle;
   ~GlPeer();
   GlPeer(const GlPeer&) = delete;
   GlPeer& operator=(const GlPeer&) = delete;
@@ -46,13 +55,19 @@ class GlPeer {
   Result<void> upload(const Scene& scene, const Camera& camera, int width, int height);
 
   // One frame of the uploaded scene: clear (colour to linear `background`,
-  // depth to 1), one draw per mesh (with its polygon offset), glFinish. This
-  // is what the benchmark times; nothing is read back.
+  // depth to 1; for kNone the ids to kNoTriangle and eye depth to 0, not
+  // the colour), one draw per mesh (with its polygon offset), glFinish.
+  // This is what the benchmark times; nothing is read back. Shadings:
+  // kBlinn, kUnlit and kNone.
   Result<void> draw(Shading shading, glm::vec4 background = glm::vec4(0.05f, 0.05f, 0.05f, 1.0f));
 
   // The colour target as RGBA8 sRGB, row 0 the top image row (for checks;
   // never timed).
   Result<std::vector<uint8_t>> read_color();
+  // The kNone targets, row 0 the top image row (for checks; never timed):
+  // triangle ids (kClearId where empty) and eye depth (0 where empty).
+  Result<std::vector<uint32_t>> read_ids();
+  Result<std::vector<float>> read_eye_depth();
 
  private:
   struct DrawRange {
@@ -60,12 +75,14 @@ class GlPeer {
     size_t index_count = 0;
     PolygonOffset offset;
     unsigned texture = 0;  // base colour texture, 0: none
+    uint32_t first_id = 0;  // catmull's id of the mesh's first triangle
   };
 
   GlPeer() = default;
   Result<void> init();
   void release_scene();
   void release_targets();
+  Result<void> draw_visibility();  // draw(kNone)
 
   std::unique_ptr<gl::EglContext> egl_;
   std::string renderer_;
@@ -77,12 +94,18 @@ class GlPeer {
   int unlit_clip_location_ = -1;
   int blinn_textured_location_ = -1;
   int unlit_textured_location_ = -1;
+  unsigned visibility_program_ = 0;  // kNone
+  int visibility_clip_location_ = -1;
+  int visibility_first_id_location_ = -1;
   unsigned vao_ = 0;
   unsigned vbo_ = 0;
   unsigned ibo_ = 0;
   unsigned fbo_ = 0;
   unsigned color_tex_ = 0;
   unsigned depth_rb_ = 0;
+  unsigned visibility_fbo_ = 0;  // id_tex_ + eye_depth_tex_ + depth_rb_
+  unsigned id_tex_ = 0;          // R32UI
+  unsigned eye_depth_tex_ = 0;   // R32F
   int width_ = 0;
   int height_ = 0;
   std::vector<DrawRange> ranges_;

@@ -1,7 +1,8 @@
 // catmull_peer_bench: catmull against OpenGL on Mesa's llvmpipe, the same
 // scenes at 1920x1080 with the same camera (standard depth, clip matrix from
 // catmull::clip_matrix) and the same shading (blinn: conventions.md's
-// headlight Blinn-Phong; unlit). Frames alternate between the two renderers
+// headlight Blinn-Phong; unlit; none: visibility only, depth and triangle
+// ids, no colour). Frames alternate between the two renderers
 // in one process: per timed frame, catmull (Renderer::render: clear +
 // render, on the calling thread with options.threads workers), then GL
 // (clear + draw + glFinish on the calling thread, llvmpipe with
@@ -12,7 +13,7 @@
 // count runs in a child process forked before any EGL call (the parent
 // builds the scenes and never touches EGL).
 //
-// Usage: catmull_peer_bench [--scenes a,b] [--threads 1,2] [--shading blinn,unlit]
+// Usage: catmull_peer_bench [--scenes a,b] [--threads 1,2] [--shading blinn,unlit,none]
 //          [--frames N] [--warmup N] [--budget-s S] [--rasterizer edge|scanline]
 //          [--path fast|reference] [--simd TARGET] [--model PATH] [--check]
 // The path and SIMD target go on one line before the cases (stdout):
@@ -24,6 +25,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -68,7 +70,16 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-const char* shading_name(catmull::Shading s) { return s == catmull::Shading::kBlinn ? "blinn" : "unlit"; }
+const char* shading_name(catmull::Shading s) {
+  switch (s) {
+    case catmull::Shading::kBlinn:
+      return "blinn";
+    case catmull::Shading::kNone:
+      return "none";
+    default:
+      return "unlit";
+  }
+}
 
 bool parse_int(const std::string& s, int& out) {
   char* end = nullptr;
@@ -84,7 +95,11 @@ int usage(const char* problem) {
                "usage: catmull_peer_bench [--scenes a,b] [--threads 1,2] [--shading blinn,unlit]\n"
                "         [--frames N] [--warmup N] [--budget-s S (0: no cut)]\n"
                "         [--rasterizer edge|scanline] [--path fast|reference] [--simd TARGET]\n"
-               "         [--model PATH] [--check]\n",
+               "         [--model PATH] [--check]\n"
+               "  --shading takes blinn, unlit and/or none (default blinn,unlit); none is\n"
+               "  visibility only: catmull Shading::kNone with the depth and id AOVs, GL\n"
+               "  writing gl_PrimitiveID ids (R32UI) and eye depth (R32F), no colour;\n"
+               "  --check then compares the id buffers\n",
                problem);
   return 2;
 }
@@ -122,7 +137,8 @@ int parse(int argc, char** argv, Args& a) {
       for (const std::string& s : split(value)) {
         if (s == "blinn") a.shadings.push_back(catmull::Shading::kBlinn);
         else if (s == "unlit") a.shadings.push_back(catmull::Shading::kUnlit);
-        else return usage("--shading takes blinn and/or unlit");
+        else if (s == "none") a.shadings.push_back(catmull::Shading::kNone);
+        else return usage("--shading takes blinn, unlit and/or none");
       }
     } else if (flag == "--frames") {
       if (!parse_int(value, a.frames) || a.frames < 1) return usage("--frames takes N >= 1");
@@ -182,6 +198,31 @@ size_t differing_pixels(const std::vector<uint8_t>& a, const std::vector<uint8_t
   return n;
 }
 
+// Pixels whose triangle id differs; GL's clear value stands for catmull's
+// kNoTriangle.
+size_t differing_ids(const std::vector<uint32_t>& catmull_ids, const std::vector<uint32_t>& gl_ids) {
+  size_t n = std::max(catmull_ids.size(), gl_ids.size()) - std::min(catmull_ids.size(), gl_ids.size());
+  for (size_t i = 0; i < catmull_ids.size() && i < gl_ids.size(); ++i) {
+    const uint32_t g = gl_ids[i] == GlPeer::kClearId ? catmull::kNoTriangle : gl_ids[i];
+    if (catmull_ids[i] != g) ++n;
+  }
+  return n;
+}
+
+// Of the pixels where both hold the same triangle, those whose eye depths
+// differ by more than 1e-4 relative.
+size_t differing_depths(const std::vector<uint32_t>& catmull_ids, const std::vector<float>& catmull_depth,
+                        const std::vector<uint32_t>& gl_ids, const std::vector<float>& gl_depth) {
+  size_t n = 0;
+  const size_t count = std::min({catmull_ids.size(), catmull_depth.size(), gl_ids.size(), gl_depth.size()});
+  for (size_t i = 0; i < count; ++i) {
+    if (catmull_ids[i] == catmull::kNoTriangle || catmull_ids[i] != gl_ids[i]) continue;
+    const float a = catmull_depth[i], b = gl_depth[i];
+    if (!(std::abs(a - b) <= 1e-4f * std::max(std::abs(a), std::abs(b)))) ++n;
+  }
+  return n;
+}
+
 // One thread count, in the child process: LP_NUM_THREADS is already set.
 int run_thread_count(const Args& args, const std::vector<BenchScene>& scenes, int threads) {
   catmull::Result<std::unique_ptr<GlPeer>> made = GlPeer::create();
@@ -210,6 +251,8 @@ int run_thread_count(const Args& args, const std::vector<BenchScene>& scenes, in
       options.shading = shading;
       options.cull_single_sided = false;  // GL draws with culling off
       options.threads = threads;
+      // Visibility only: eye depth and triangle ids, no colour (kNone).
+      if (shading == catmull::Shading::kNone) options.aovs = catmull::kAovDepth | catmull::kAovId;
 
       // Both renderers, one frame each, catmull first; returns false on error.
       std::vector<double> catmull_ms, gl_ms;
@@ -252,7 +295,26 @@ int run_thread_count(const Args& args, const std::vector<BenchScene>& scenes, in
       std::printf("peer-bench: scene=%s shading=%s threads=%d catmull_ms=%.2f llvmpipe_ms=%.2f ratio=%.2f frames=%d\n",
                   s.name.c_str(), shading_name(shading), threads, c, o, c / o, frames);
       std::fflush(stdout);
-      if (args.check) {
+      if (args.check && shading == catmull::Shading::kNone) {
+        catmull::Result<std::vector<uint32_t>> ids = gl.read_ids();
+        if (!ids) {
+          std::fprintf(stderr, "peer-bench: %s\n", ids.error().message.c_str());
+          return 1;
+        }
+        catmull::Result<std::vector<float>> depth = gl.read_eye_depth();
+        if (!depth) {
+          std::fprintf(stderr, "peer-bench: %s\n", depth.error().message.c_str());
+          return 1;
+        }
+        const size_t differ = differing_ids(fb.id, ids.value());
+        const size_t depth_differ = differing_depths(fb.id, fb.depth, ids.value(), depth.value());
+        const size_t covered = size_t(std::count_if(fb.id.begin(), fb.id.end(),
+                                                    [](uint32_t id) { return id != catmull::kNoTriangle; }));
+        std::printf("peer-check: scene=%s shading=none pixels_with_different_ids=%zu of %zu (catmull covers %zu)"
+                    " same_id_eye_depth_differing_by_more_than_1e-4_rel=%zu\n",
+                    s.name.c_str(), differ, fb.pixel_count(), covered, depth_differ);
+        std::fflush(stdout);
+      } else if (args.check) {
         catmull::Result<std::vector<uint8_t>> rgba = gl.read_color();
         if (!rgba) {
           std::fprintf(stderr, "peer-bench: %s\n", rgba.error().message.c_str());

@@ -74,6 +74,10 @@ inline constexpr int kMaxAnisotropy = 16;
 
 class Texture;
 
+namespace detail {
+struct TextureAccess;  // the batch sampler's view of the levels (src/texture/sample_batch.cpp)
+}  // namespace detail
+
 // Decodes `rgba8` (width * height texels, 4 bytes each, rows top to bottom,
 // no row padding) to linear float RGBA and builds the whole mip chain. Only
 // RGB follow `space`; alpha is linear. Returns nullptr for width or height
@@ -107,7 +111,10 @@ class Texture {
   //   Px = |duv_dx * (width(0), height(0))|, Py likewise (texels of level 0
   //   per pixel), rho = max(Px, Py), lambda = log2(rho), computed as
   //   0.5 * log2(max(Px^2, Py^2)) so that powers of two are exact, then
-  //   clamped to [0, levels() - 1]. lambda = 0 (magnification, rho <= 1) is
+  //   clamped to [0, levels() - 1]. log2 is a fixed float polynomial
+  //   (detail::log2_fixed in src/texture/sampling.h, within 1.2e-7 plus
+  //   half an ulp of the true value), not libm's, so that the SIMD batch
+  //   sampler gives the same bits. lambda = 0 (magnification, rho <= 1) is
   //   GL_LINEAR on level 0. Otherwise with d = floor(lambda), f = lambda - d:
   //   (1 - f) * bilinear(level d) + f * bilinear(level d + 1); level d + 1 is
   //   not read when f = 0.
@@ -141,6 +148,7 @@ class Texture {
   };
 
   Texture() = default;
+  friend struct detail::TextureAccess;
   friend std::shared_ptr<const Texture> make_texture(int width, int height, const uint8_t* rgba8,
                                                      ColorSpace space);
 

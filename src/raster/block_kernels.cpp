@@ -147,6 +147,40 @@ uint64_t BlockDepthTest(const BlockDepth& a, uint64_t cover, float* z, float zra
   return 0;
 }
 
+void BlockReciprocal(float pv0, float pdvdx, float pdvdy, int32_t pfx, int32_t pfy, uint64_t mask, float* out,
+                     size_t stride) {
+  const hn::ScalableTag<float> df;
+  const hn::RebindToSigned<decltype(df)> di;
+  const size_t n = hn::Lanes(df);
+  const auto scale = hn::Set(df, 1.0f / 256.0f);
+  const auto v0 = hn::Set(df, pv0), dvdx = hn::Set(df, pdvdx), dvdy = hn::Set(df, pdvdy);
+  const auto one = hn::Set(df, 1.0f);
+  const auto fx = hn::Set(di, pfx), fy = hn::Set(di, pfy), step = hn::Set(di, 256);
+  alignas(64) float w[kBlockPixels];
+  for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
+    const uint64_t lane_bits = (mask >> v) & ((n >= 64) ? ~uint64_t{0} : ((uint64_t{1} << n) - 1));
+    if (lane_bits == 0) continue;
+    const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(hn::Load(di, kLanes.column + v), step))), scale);
+    const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(hn::Load(di, kLanes.row + v), step))), scale);
+    const auto q = hn::Add(hn::Add(v0, hn::Mul(dvdx, dx)), hn::Mul(dvdy, dy));
+    hn::Store(hn::Div(one, q), df, w + v);
+  }
+  for (int row = 0; row < kBlockSize; ++row) {
+    const unsigned bits = unsigned(mask >> (kBlockSize * row)) & 0xffu;
+    if (bits == 0) continue;
+    float* dst = out + size_t(row) * stride;
+    const float* src = w + kBlockSize * row;
+    if (bits == 0xffu) {
+      std::memcpy(dst, src, sizeof(float) * kBlockSize);
+    } else {
+      for (unsigned b = bits; b; b &= b - 1) {
+        const int c = __builtin_ctz(b);
+        dst[c] = src[c];
+      }
+    }
+  }
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace catmull::detail
 HWY_AFTER_NAMESPACE();
@@ -157,6 +191,12 @@ namespace catmull::detail {
 HWY_EXPORT(BlockCoverage);
 HWY_EXPORT(BlockDepthTest);
 HWY_EXPORT(BlockDepthRange);
+HWY_EXPORT(BlockReciprocal);
+
+void block_reciprocal(float v0, float dvdx, float dvdy, int32_t fx, int32_t fy, uint64_t mask, float* out,
+                      size_t stride) {
+  HWY_DYNAMIC_DISPATCH(BlockReciprocal)(v0, dvdx, dvdy, fx, fy, mask, out, stride);
+}
 
 uint64_t block_coverage(const BlockEdge* edges, int count) {
   return HWY_DYNAMIC_DISPATCH(BlockCoverage)(edges, count);

@@ -43,4 +43,10 @@ uint64_t block_depth(const BlockDepth& args, uint64_t cover, float* z, float zra
 // Min and max of z[0..63] (64-byte aligned), NaN as in block_depth.
 void block_depth_range(const float* z, float zrange[2]);
 
+// 1 / plane at every pixel of `mask` (the eye-depth AOV of a perspective
+// camera: w = 1 / (1/w)), into out + row * stride + column (floats), with
+// the block's offsets fx, fy as in BlockDepth. Plane::at's arithmetic.
+void block_reciprocal(float v0, float dvdx, float dvdy, int32_t fx, int32_t fy, uint64_t mask, float* out,
+                      size_t stride);
+
 }  // namespace catmull::detail

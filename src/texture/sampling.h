@@ -5,7 +5,9 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 #include <glm/glm.hpp>
 
@@ -67,6 +69,31 @@ inline float reduce_coord(float u, Wrap mode) {
   return r >= -1.0f && r <= 2.0f ? r : 0.0f;  // false for NaN
 }
 
+// log2(x) for finite x > 0 (normal: x >= 2^-126), the same bits on every
+// compiler, libm and SIMD target: only exactly-rounded IEEE operations (no
+// fused multiply-add, no libm), in a fixed order, which the batch sampler
+// (sample_batch.cpp, Log2Fixed) repeats lane by lane. x = 2^k * m with m in
+// [sqrt(1/2), sqrt(2)) (integer arithmetic on the bits, as musl's logf);
+// log2 m = 2 / ln 2 * atanh(s), s = (m - 1) / (m + 1) in [-0.172, 0.172],
+// by its series to s^9 (truncation below 1e-9). m - 1 is exact (Sterbenz),
+// so a power of two gives m = 1, s = 0 and exactly k. Error: within 1.1e-7
+// of log2 m before k is added, then the one rounding of that sum: within
+// 1.2e-7 + half an ulp of the result (under 1.1e-6 for x in [2^-8, 2^28],
+// where lambda = 0.5 log2 x lives). Other inputs (zero, negative,
+// subnormal, infinite, NaN) give values no caller relies on: select_lod
+// passes x in (2^-8, 3e38].
+inline float log2_fixed(float x) {
+  constexpr uint32_t kSqrtHalfBits = 0x3F3504F3u;  // bits of 0.70710677f
+  const uint32_t t = std::bit_cast<uint32_t>(x) - kSqrtHalfBits;
+  const int32_t k = int32_t(t) >> 23;  // arithmetic shift (C++20): the exponent of m's binade
+  const float m = std::bit_cast<float>((t & 0x007FFFFFu) + kSqrtHalfBits);
+  const float s = (m - 1.0f) / (m + 1.0f);
+  const float s2 = s * s;
+  const float q = s2 * (0.33333334f + s2 * (0.2f + s2 * (0.14285715f + s2 * 0.11111111f)));
+  const float ts = s * 2.8853900817779268f;  // 2 / ln 2
+  return float(k) + (ts + ts * q);
+}
+
 // What the level-of-detail computation decides for one sample.
 struct LodSelection {
   float lambda = 0.0f;      // in [0, levels - 1]; 0: magnified (level 0 bilinear)
@@ -116,8 +143,9 @@ inline LodSelection select_lod(glm::vec2 duv_dx, glm::vec2 duv_dy, int width, in
       n = std::min(max_n, int(std::ceil(std::sqrt(ratio2))));
     }
   }
-  // lambda = log2(Pmax / N) = 0.5 log2(Pmax^2 / N^2): exact for powers of two.
-  sel.lambda = clamp_lambda(0.5f * std::log2(major2 / float(n * n)), max_level);
+  // lambda = log2(Pmax / N) = 0.5 log2(Pmax^2 / N^2): exact for powers of two
+  // (log2_fixed, not std::log2, so that the SIMD batch sampler matches it).
+  sel.lambda = clamp_lambda(0.5f * log2_fixed(major2 / float(n * n)), max_level);
   sel.probes = n;
   return sel;
 }

@@ -1,0 +1,422 @@
+// SIMD texture sampling (sample_batch.h), with Google Highway's runtime
+// dispatch: foreach_target.h compiles the part between HWY_BEFORE_NAMESPACE
+// and HWY_AFTER_NAMESPACE once per target, and sample_batch runs the best
+// one the CPU has, or the one catmull::set_simd_target chose.
+//
+// Bit-identical to Texture::sample (texture.cpp, sampling.h): every lane
+// performs the scalar code's IEEE float operations in the same order, with
+// no fused multiply-add (the library is built with -ffp-contract=off) and no
+// approximate reciprocal or square root:
+// - select_lod: footprint_length2 as (x*x) + (y*y), the x-major choice
+//   !(py2 > px2), N = min(max_n, int(ceil(sqrt(ratio2)))), lambda =
+//   clamp_lambda(0.5f * log2_fixed(major2 / float(N * N))), with the same
+//   NaN behaviour of every comparison;
+// - floor_exact, reduce_coord and wrap_texel: floor_exact is the same
+//   truncate-and-fix (so floor(-0) is +0 as there); wrap_texel is computed
+//   for the texel coordinates reduce_coord can produce (see WrapTexel);
+// - bilinear: (t00 * (1 - a) + t10 * a) * (1 - b) + (t01 * (1 - a) + t11 * a) * b;
+// - trilinear: fine * (1 - f) + coarse * f, the coarse level read only
+//   where f != 0 (and skipped when no lane needs it);
+// - anisotropic probes: the sum from +0 of probe i = 1..N at uv + axis *
+//   (float(i) / float(N + 1) - 0.5f), divided by float(N); N = 1 is the
+//   plain trilinear sample at uv.
+// Texel fetches are 32-bit index gathers into the float RGBA texels of all
+// levels (at most 4/3 * 16384^2 * 4 < 2^31 floats).
+#include "texture/sample_batch.h"
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+
+#include "texture/sampling.h"
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "texture/sample_batch.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+#ifndef CATMULL_SAMPLE_BATCH_TYPES_
+#define CATMULL_SAMPLE_BATCH_TYPES_
+namespace catmull::detail {
+
+static_assert(sizeof(glm::vec4) == 4 * sizeof(float), "texels are 4 packed floats");
+
+// What the kernels read of the texture and the sampler, once per batch.
+struct BatchTexture {
+  const float* texels = nullptr;  // RGBA floats of every level
+  int32_t levels = 1;
+  // Per level, padded to 16 entries: size in texels, first float's index.
+  int32_t width[16] = {};
+  int32_t height[16] = {};
+  int32_t offset4[16] = {};  // 4 * Level::offset
+  Wrap wrap_u = Wrap::kRepeat;
+  Wrap wrap_v = Wrap::kRepeat;
+  TextureFilter filter = TextureFilter::kTrilinear;
+  int32_t max_n = 1;  // clamp(max_anisotropy, 1, kMaxAnisotropy)
+};
+
+struct TextureAccess {
+  static void fill(const Texture& t, const SamplerState& s, BatchTexture& out) {
+    out.texels = &t.texels_[0].x;
+    out.levels = t.level_count_;
+    for (int l = 0; l < t.level_count_; ++l) {
+      const Texture::Level& level = t.levels_[size_t(l)];
+      out.width[l] = level.width;
+      out.height[l] = level.height;
+      out.offset4[l] = int32_t(level.offset * 4);
+    }
+    out.wrap_u = s.wrap_u;
+    out.wrap_v = s.wrap_v;
+    out.filter = s.filter;
+    out.max_n = std::clamp(s.max_anisotropy, 1, kMaxAnisotropy);
+  }
+};
+
+struct BatchPointers {
+  const float *u, *v, *dudx, *dvdx, *dudy, *dvdy;
+  float *r, *g, *b, *a;
+};
+
+}  // namespace catmull::detail
+#endif  // CATMULL_SAMPLE_BATCH_TYPES_
+
+HWY_BEFORE_NAMESPACE();
+namespace catmull::detail::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+using DF = hn::ScalableTag<float>;
+using DI = hn::RebindToSigned<DF>;
+using VF = hn::Vec<DF>;
+using VI = hn::Vec<DI>;
+using MF = hn::Mask<DF>;
+using MI = hn::Mask<DI>;
+
+struct V4 {
+  VF r, g, b, a;
+};
+
+// detail::floor_exact: |x| < 2^23 truncated towards zero, minus 1 where
+// that went up; anything else (huge, inf, NaN) returned as it is.
+HWY_INLINE VF FloorExact(DF d, VF x) {
+  const DI di;
+  const MF small = hn::Lt(hn::Abs(x), hn::Set(d, 8388608.0f));  // false for NaN
+  // Only small lanes convert (no NaN or out-of-range float -> int anywhere).
+  const VF t = hn::ConvertTo(d, hn::ConvertTo(di, hn::IfThenElseZero(small, x)));
+  const VF fl = hn::IfThenElse(hn::Gt(t, x), hn::Sub(t, hn::Set(d, 1.0f)), t);
+  return hn::IfThenElse(small, fl, x);
+}
+
+// detail::reduce_coord.
+HWY_INLINE VF ReduceCoord(DF d, VF u, Wrap mode) {
+  VF r;
+  switch (mode) {
+    case Wrap::kRepeat:
+      r = hn::Sub(u, FloorExact(d, u));
+      break;
+    case Wrap::kMirroredRepeat:
+      r = hn::Sub(u, hn::Mul(hn::Set(d, 2.0f), FloorExact(d, hn::Mul(u, hn::Set(d, 0.5f)))));
+      break;
+    case Wrap::kClampToEdge:
+    default: {
+      const VF lo = hn::Set(d, -1.0f);
+      const VF hi = hn::Set(d, 2.0f);
+      r = hn::IfThenElse(hn::Lt(u, lo), lo, hn::IfThenElse(hn::Gt(u, hi), hi, u));
+      break;
+    }
+  }
+  const MF ok = hn::And(hn::Ge(r, hn::Set(d, -1.0f)), hn::Le(r, hn::Set(d, 2.0f)));
+  return hn::IfThenElseZero(ok, r);
+}
+
+// detail::wrap_texel for the texel coordinates i that a reduced coordinate
+// r can give, x = r * size (nearest) or r * size - 0.5 and its i + 1
+// (bilinear), i = floor(x):
+// - repeat: r in [0, 1] (u - floor(u) >= 0, and <= 1 after rounding), so
+//   i in [-1, size]: i mod size is i + size, i or i - size;
+// - mirrored repeat: r in [-tiny, 2] (a tiny negative u may keep itself
+//   when u * 0.5 rounds to -0), so i in [-1, 2 size]: i mod 2 size is one
+//   add or subtract of the period, then the mirror;
+// - clamp-to-edge: a clamp, for any i.
+HWY_INLINE VI WrapTexel(DI di, VI i, VI size, Wrap mode) {
+  const VI zero = hn::Zero(di);
+  switch (mode) {
+    case Wrap::kRepeat: {
+      const VI r = hn::IfThenElse(hn::Lt(i, zero), hn::Add(i, size), i);
+      return hn::IfThenElse(hn::Lt(r, size), r, hn::Sub(r, size));
+    }
+    case Wrap::kMirroredRepeat: {
+      const VI period = hn::Add(size, size);
+      VI r = hn::IfThenElse(hn::Lt(i, zero), hn::Add(i, period), i);
+      r = hn::IfThenElse(hn::Lt(r, period), r, hn::Sub(r, period));
+      // r < size: r itself; else (size - 1) - (r - size) = period - 1 - r.
+      return hn::IfThenElse(hn::Lt(r, size), r, hn::Sub(hn::Sub(period, hn::Set(di, 1)), r));
+    }
+    case Wrap::kClampToEdge:
+    default:
+      return hn::Min(hn::Max(i, zero), hn::Sub(size, hn::Set(di, 1)));
+  }
+}
+
+// detail::log2_fixed, lane by lane.
+HWY_INLINE VF Log2Fixed(DF d, VF x) {
+  const DI di;
+  const VI sqrt_half = hn::Set(di, 0x3F3504F3);
+  const VI t = hn::Sub(hn::BitCast(di, x), sqrt_half);  // wraps as the scalar uint32 does
+  const VI k = hn::ShiftRight<23>(t);                   // arithmetic
+  const VF m = hn::BitCast(d, hn::Add(hn::And(t, hn::Set(di, 0x007FFFFF)), sqrt_half));
+  const VF one = hn::Set(d, 1.0f);
+  const VF s = hn::Div(hn::Sub(m, one), hn::Add(m, one));
+  const VF s2 = hn::Mul(s, s);
+  VF q = hn::Mul(s2, hn::Set(d, 0.11111111f));
+  q = hn::Mul(s2, hn::Add(hn::Set(d, 0.14285715f), q));
+  q = hn::Mul(s2, hn::Add(hn::Set(d, 0.2f), q));
+  q = hn::Mul(s2, hn::Add(hn::Set(d, 0.33333334f), q));
+  const VF ts = hn::Mul(s, hn::Set(d, 2.8853900817779268f));
+  return hn::Add(hn::ConvertTo(d, k), hn::Add(ts, hn::Mul(ts, q)));
+}
+
+// One texel per lane: idx4 = 4 * (texel index in texels).
+HWY_INLINE V4 Fetch(DF d, const float* texels, VI idx4) {
+  return {hn::GatherIndex(d, texels, idx4), hn::GatherIndex(d, texels + 1, idx4),
+          hn::GatherIndex(d, texels + 2, idx4), hn::GatherIndex(d, texels + 3, idx4)};
+}
+
+// a * wa + b * wb, per channel.
+HWY_INLINE V4 Mix(V4 x, VF wx, V4 y, VF wy) {
+  return {hn::Add(hn::Mul(x.r, wx), hn::Mul(y.r, wy)), hn::Add(hn::Mul(x.g, wx), hn::Mul(y.g, wy)),
+          hn::Add(hn::Mul(x.b, wx), hn::Mul(y.b, wy)), hn::Add(hn::Mul(x.a, wx), hn::Mul(y.a, wy))};
+}
+
+HWY_INLINE V4 Select(MF m, V4 x, V4 y) {
+  return {hn::IfThenElse(m, x.r, y.r), hn::IfThenElse(m, x.g, y.g), hn::IfThenElse(m, x.b, y.b),
+          hn::IfThenElse(m, x.a, y.a)};
+}
+
+// One level per lane (width w, height h, first float off4).
+struct LevelV {
+  VI w, h, off4;
+};
+
+// The OpenGL sizes max(1, floor(size / 2)) per level are max(1, size0 >> level).
+HWY_INLINE LevelV LevelOf(DI di, const BatchTexture& t, VI level) {
+  const VI one = hn::Set(di, 1);
+  return {hn::Max(hn::Set(di, t.width[0]) >> level, one),
+          hn::Max(hn::Set(di, t.height[0]) >> level, one), hn::GatherIndex(di, t.offset4, level)};
+}
+
+HWY_INLINE LevelV Level0(DI di, const BatchTexture& t) {
+  return {hn::Set(di, t.width[0]), hn::Set(di, t.height[0]), hn::Set(di, t.offset4[0])};
+}
+
+// texture.cpp's nearest_tap.
+HWY_INLINE VI NearestTap(DF d, VF u, VI size, Wrap mode) {
+  const DI di;
+  const VF x = hn::Mul(ReduceCoord(d, u, mode), hn::ConvertTo(d, size));
+  return WrapTexel(di, hn::ConvertTo(di, FloorExact(d, x)), size, mode);
+}
+
+HWY_INLINE V4 Nearest(DF d, const BatchTexture& t, const LevelV& l, VF u, VF v) {
+  const VI i = NearestTap(d, u, l.w, t.wrap_u);
+  const VI j = NearestTap(d, v, l.h, t.wrap_v);
+  return Fetch(d, t.texels, hn::Add(l.off4, hn::ShiftLeft<2>(hn::Add(hn::Mul(j, l.w), i))));
+}
+
+// texture.cpp's linear_taps, for r = ReduceCoord(u) (which does not
+// depend on the level: Trilinear reduces once for both).
+struct TapsV {
+  VI i0, i1;
+  VF a;
+};
+
+HWY_INLINE TapsV LinearTaps(DF d, VF r, VI size, Wrap mode) {
+  const DI di;
+  const VF x = hn::Sub(hn::Mul(r, hn::ConvertTo(d, size)), hn::Set(d, 0.5f));
+  const VF fx = FloorExact(d, x);
+  const VI i = hn::ConvertTo(di, fx);
+  return {WrapTexel(di, i, size, mode), WrapTexel(di, hn::Add(i, hn::Set(di, 1)), size, mode),
+          hn::Sub(x, fx)};
+}
+
+// Texture::bilinear at the reduced coordinates ru, rv.
+HWY_INLINE V4 Bilinear(DF d, const BatchTexture& t, const LevelV& l, VF ru, VF rv) {
+  const TapsV tu = LinearTaps(d, ru, l.w, t.wrap_u);
+  const TapsV tv = LinearTaps(d, rv, l.h, t.wrap_v);
+  const VI row0 = hn::Add(l.off4, hn::ShiftLeft<2>(hn::Mul(tv.i0, l.w)));
+  const VI row1 = hn::Add(l.off4, hn::ShiftLeft<2>(hn::Mul(tv.i1, l.w)));
+  const VI c0 = hn::ShiftLeft<2>(tu.i0);
+  const VI c1 = hn::ShiftLeft<2>(tu.i1);
+  const VF one = hn::Set(d, 1.0f);
+  const VF au = hn::Sub(one, tu.a);
+  const V4 top =
+      Mix(Fetch(d, t.texels, hn::Add(row0, c0)), au, Fetch(d, t.texels, hn::Add(row0, c1)), tu.a);
+  const V4 bottom =
+      Mix(Fetch(d, t.texels, hn::Add(row1, c0)), au, Fetch(d, t.texels, hn::Add(row1, c1)), tu.a);
+  return Mix(top, hn::Sub(one, tv.a), bottom, tv.a);
+}
+
+// Texture::trilinear; lambda in [0, levels - 1].
+HWY_INLINE V4 Trilinear(DF d, const BatchTexture& t, VF u, VF v, VF lambda) {
+  const DI di;
+  const VF fd = FloorExact(d, lambda);
+  const VI level = hn::ConvertTo(di, fd);
+  const VF f = hn::Sub(lambda, fd);
+  const VF ru = ReduceCoord(d, u, t.wrap_u);
+  const VF rv = ReduceCoord(d, v, t.wrap_v);
+  const V4 fine = Bilinear(d, t, LevelOf(di, t, level), ru, rv);
+  const VI next = hn::Add(level, hn::Set(di, 1));
+  const VI levels = hn::Set(di, t.levels);
+  const MF blend = hn::And(hn::Ne(f, hn::Zero(d)), hn::RebindMask(d, hn::Lt(next, levels)));
+  if (hn::AllFalse(d, blend)) return fine;
+  // Lanes that do not blend read a valid level too (their result is dropped).
+  const VI coarse_level = hn::Min(next, hn::Sub(levels, hn::Set(di, 1)));
+  const V4 coarse = Bilinear(d, t, LevelOf(di, t, coarse_level), ru, rv);
+  return Select(blend, Mix(fine, hn::Sub(hn::Set(d, 1.0f), f), coarse, f), fine);
+}
+
+// detail::select_lod, lane by lane, then the probes of Texture::sample.
+HWY_INLINE V4 TrilinearSample(DF d, const BatchTexture& t, VF u, VF v, VF dudx, VF dvdx, VF dudy,
+                              VF dvdy) {
+  const DI di;
+  const VF w0 = hn::Set(d, float(t.width[0]));
+  const VF h0 = hn::Set(d, float(t.height[0]));
+  const VF xx = hn::Mul(dudx, w0), xy = hn::Mul(dvdx, h0);
+  const VF yx = hn::Mul(dudy, w0), yy = hn::Mul(dvdy, h0);
+  const VF px2 = hn::Add(hn::Mul(xx, xx), hn::Mul(xy, xy));
+  const VF py2 = hn::Add(hn::Mul(yx, yx), hn::Mul(yy, yy));
+  const MF x_major = hn::Not(hn::Gt(py2, px2));  // ties and NaN: x
+  const VF major2 = hn::IfThenElse(x_major, px2, py2);
+  const VF minor2 = hn::IfThenElse(x_major, py2, px2);
+  const MF minified = hn::Gt(major2, hn::Set(d, 1.0f));   // rho > 1; false for NaN
+  const MF finite = hn::Le(major2, hn::Set(d, 3.0e38f));  // false for inf, NaN
+  const MF lod_lanes = hn::And(minified, finite);         // lambda from the log
+  const VF top = hn::Set(d, float(t.levels - 1));
+
+  VI n = hn::Set(di, 1);
+  if (t.max_n > 1) {
+    const VI max_n = hn::Set(di, t.max_n);
+    const VF ratio2 = hn::Div(major2, minor2);
+    const MF many = hn::Not(hn::Lt(ratio2, hn::Set(d, float(t.max_n * t.max_n))));
+    // Lanes with many (NaN or huge ratio2) take max_n; they convert 0 instead.
+    const VF fewer = hn::IfThenZeroElse(many, ratio2);
+    const VI ceil_n = hn::Min(max_n, hn::ConvertTo(di, hn::Ceil(hn::Sqrt(fewer))));
+    n = hn::IfThenElse(hn::RebindMask(di, many), max_n, ceil_n);
+    n = hn::IfThenElse(hn::RebindMask(di, lod_lanes), n, hn::Set(di, 1));
+  }
+  const VF nf2 = hn::ConvertTo(d, hn::Mul(n, n));
+  const VF l = hn::Mul(hn::Set(d, 0.5f), Log2Fixed(d, hn::Div(major2, nf2)));
+  // clamp_lambda: !(l > 0) -> 0, l > top -> top.
+  const VF clamped =
+      hn::IfThenElse(hn::Gt(l, hn::Zero(d)), hn::IfThenElse(hn::Gt(l, top), top, l), hn::Zero(d));
+  VF lambda = hn::IfThenElseZero(minified, hn::IfThenElse(finite, clamped, top));
+
+  const MI single = hn::Eq(n, hn::Set(di, 1));
+  if (hn::AllTrue(di, single)) return Trilinear(d, t, u, v, lambda);
+
+  // Probes along the major axis; lanes with N = 1 sample uv itself once.
+  const MF single_f = hn::RebindMask(d, single);
+  const VF ax = hn::IfThenElse(x_major, dudx, dudy);
+  const VF ay = hn::IfThenElse(x_major, dvdx, dvdy);
+  const VF n1 = hn::ConvertTo(d, hn::Add(n, hn::Set(di, 1)));
+  const int32_t most = hn::GetLane(hn::MaxOfLanes(di, n));
+  const VF half = hn::Set(d, 0.5f);
+  V4 sum = {hn::Zero(d), hn::Zero(d), hn::Zero(d), hn::Zero(d)};
+  V4 first = sum;
+  for (int32_t i = 1; i <= most; ++i) {
+    const VF ts = hn::Sub(hn::Div(hn::Set(d, float(i)), n1), half);
+    VF pu = hn::Add(u, hn::Mul(ax, ts));
+    VF pv = hn::Add(v, hn::Mul(ay, ts));
+    if (i == 1) {
+      pu = hn::IfThenElse(single_f, u, pu);
+      pv = hn::IfThenElse(single_f, v, pv);
+    }
+    const V4 s = Trilinear(d, t, pu, pv, lambda);
+    if (i == 1) first = s;
+    const MF active = hn::RebindMask(d, hn::Lt(hn::Set(di, i - 1), n));  // i <= N
+    sum = Select(
+        active,
+        V4{hn::Add(sum.r, s.r), hn::Add(sum.g, s.g), hn::Add(sum.b, s.b), hn::Add(sum.a, s.a)},
+        sum);
+  }
+  const VF nf = hn::ConvertTo(d, n);
+  const V4 mean = {hn::Div(sum.r, nf), hn::Div(sum.g, nf), hn::Div(sum.b, nf), hn::Div(sum.a, nf)};
+  return Select(single_f, first, mean);
+}
+
+HWY_INLINE void SampleVector(DF d, const BatchTexture& t, const BatchPointers& p, size_t i) {
+  const DI di;
+  const VF u = hn::LoadU(d, p.u + i);
+  const VF v = hn::LoadU(d, p.v + i);
+  V4 c;
+  switch (t.filter) {
+    case TextureFilter::kNearest:
+      c = Nearest(d, t, Level0(di, t), u, v);
+      break;
+    case TextureFilter::kBilinear:
+      c = Bilinear(d, t, Level0(di, t), ReduceCoord(d, u, t.wrap_u), ReduceCoord(d, v, t.wrap_v));
+      break;
+    case TextureFilter::kTrilinear:
+    default:
+      c = TrilinearSample(d, t, u, v, hn::LoadU(d, p.dudx + i), hn::LoadU(d, p.dvdx + i),
+                          hn::LoadU(d, p.dudy + i), hn::LoadU(d, p.dvdy + i));
+      break;
+  }
+  hn::StoreU(c.r, d, p.r + i);
+  hn::StoreU(c.g, d, p.g + i);
+  hn::StoreU(c.b, d, p.b + i);
+  hn::StoreU(c.a, d, p.a + i);
+}
+
+void SampleBatchTarget(const BatchTexture& t, const BatchPointers& p, size_t n) {
+  const DF d;
+  const size_t lanes = hn::Lanes(d);
+  size_t i = 0;
+  for (; i + lanes <= n; i += lanes) SampleVector(d, t, p, i);
+  if (i == n) return;
+  // The tail: through buffers of one whole vector, padded with uv = 0 and
+  // zero derivatives (valid inputs whose results are dropped).
+  constexpr size_t kMax = HWY_MAX_BYTES / sizeof(float);
+  HWY_ALIGN float in[6][kMax] = {};
+  HWY_ALIGN float out[4][kMax];
+  const size_t rest = n - i;
+  const bool derivatives = t.filter == TextureFilter::kTrilinear;
+  for (size_t k = 0; k < rest; ++k) {
+    in[0][k] = p.u[i + k];
+    in[1][k] = p.v[i + k];
+    if (derivatives) {
+      in[2][k] = p.dudx[i + k];
+      in[3][k] = p.dvdx[i + k];
+      in[4][k] = p.dudy[i + k];
+      in[5][k] = p.dvdy[i + k];
+    }
+  }
+  const BatchPointers tail{in[0], in[1],  in[2],  in[3],  in[4],
+                           in[5], out[0], out[1], out[2], out[3]};
+  SampleVector(d, t, tail, 0);
+  for (size_t k = 0; k < rest; ++k) {
+    p.r[i + k] = out[0][k];
+    p.g[i + k] = out[1][k];
+    p.b[i + k] = out[2][k];
+    p.a[i + k] = out[3][k];
+  }
+}
+
+}  // namespace catmull::detail::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace catmull::detail {
+
+HWY_EXPORT(SampleBatchTarget);
+
+void sample_batch(const Texture& texture, const SamplerState& sampler, int n, const float* u,
+                  const float* v, const float* dudx, const float* dvdx, const float* dudy,
+                  const float* dvdy, float* r, float* g, float* b, float* a) {
+  if (n <= 0) return;
+  BatchTexture t;
+  TextureAccess::fill(texture, sampler, t);
+  const BatchPointers p{u, v, dudx, dvdx, dudy, dvdy, r, g, b, a};
+  HWY_DYNAMIC_DISPATCH(SampleBatchTarget)(t, p, size_t(n));
+}
+
+}  // namespace catmull::detail
+#endif  // HWY_ONCE
