@@ -26,6 +26,7 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <ostream>
 #include <random>
 #include <set>
 #include <string>
@@ -727,6 +728,8 @@ constexpr SoupCase kSoups[] = {
     {"NearPlane", SoupKind::kNearPlane, 400, 206, 199, 113},
     {"Mixed", SoupKind::kMixed, 1500, 207, 400, 225},
 };
+
+void PrintTo(const SoupCase& c, std::ostream* os) { *os << c.name; }
 
 class FastPathSoup : public ::testing::TestWithParam<SoupCase> {};
 
