@@ -9,6 +9,7 @@
 #include "raster/block_kernels.h"
 #include "raster/edge_function.h"
 #include "shading/shade_batch.h"
+#include "texture/sample_batch.h"
 
 namespace catmull::detail {
 
@@ -115,6 +116,12 @@ struct TiledPath::TileState {
   uint64_t valid[kBlocksPerTile];
   float tile_min = 0.0f, tile_max = 0.0f;
   bool range_dirty = false;
+  // Textured batch scratch: one block's passing samples, compacted.
+  float dx[kBlockPixels], dy[kBlockPixels];
+  float u[kBlockPixels], v[kBlockPixels], dudx[kBlockPixels], dvdx[kBlockPixels], dudy[kBlockPixels],
+      dvdy[kBlockPixels];
+  float r[kBlockPixels], g[kBlockPixels], b[kBlockPixels], a[kBlockPixels];
+  uint32_t rgba[kBlockPixels];
 };
 
 TiledPath::TiledPath() = default;
@@ -224,6 +231,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
   const DepthFunc func = fc.depth_func;
   const bool shade = o.shading != Shading::kNone;
   const uint64_t full_tile_pixels = uint64_t(tw) * uint64_t(th);
+  // The eye-depth AOV alone (no bary, no normal), perspective camera: SIMD.
+  const bool simd_eye_depth = !fb.depth.empty() && fb.bary.empty() && fb.normal.empty() && !o.ndc && !fc.ortho;
 
   for (const FrontEndChunk& ch : chunks) {
     const BinRecord* it = ch.bin_items.data() + ch.bin_start[size_t(tile)];
@@ -266,7 +275,11 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
       // Batch shading: the built-in shaders of untextured materials, or no
       // colour at all; textures, alpha cutoff and PBR go sample by sample.
       const bool batch = !mat.alpha_mask && (!shade || (can_shade_batch(o.shading) && !mat.base_color));
-      const bool kernel_writes = o.depth_write && batch;
+      // A base-colour texture under a built-in shader: uv and derivatives
+      // per sample (uv_frame), then the batch sampler and the batch shader.
+      const bool textured = shade && !mat.alpha_mask && can_shade_batch(o.shading) && bool(mat.base_color) &&
+                            mat.needs_uv_derivatives;
+      const bool kernel_writes = o.depth_write && (batch || textured);
 
       // The full record, read only once a sample is to be shaded.
       const SetupTriangle& full = ch.triangles[t.index];
@@ -340,7 +353,11 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             }
             counters.shaded += uint64_t(bit_count(pass));
             if (!need_full) continue;
-            if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
+            if (simd_eye_depth) {
+              // The common visibility output: eye depth w of a perspective camera.
+              block_reciprocal(full.inv_w.v0, full.inv_w.dvdx, full.inv_w.dvdy, args.fx, args.fy, pass,
+                               fb.depth.data() + size_t(y0) * size_t(width_) + size_t(x0), size_t(width_));
+            } else if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
               for (uint64_t m = pass; m; m &= m - 1) {
                 const int p = std::countr_zero(m);
                 fragment_aovs(fc, full, x0 + p % kBlockSize, y0 + p / kBlockSize);
@@ -349,6 +366,48 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             if (!shade) continue;
             shade_block(sb, args.fx, args.fy, pass,
                         fb.color.data() + 4 * (size_t(y0) * size_t(width_) + size_t(x0)), 4 * size_t(width_));
+          } else if (textured) {
+            if (!fb.id.empty()) {
+              for (uint64_t m = pass; m; m &= m - 1) {
+                const int p = std::countr_zero(m);
+                fb.id[size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize)] = t.id;
+              }
+            }
+            int n = 0;
+            for (uint64_t m = pass; m; m &= m - 1, ++n) {
+              const int p = std::countr_zero(m);
+              const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
+              fragment_aovs(fc, full, x, y);
+              const float fdx = offset_x(full, x), fdy = offset_y(full, y);
+              ts.dx[n] = fdx;
+              ts.dy[n] = fdy;
+              // fragment_after_depth's uv: q * w per slot, then uv_frame.
+              const float w = 1.0f / full.inv_w.at(fdx, fdy);
+              float qu = full.var[kVarUv].at(fdx, fdy), qv = full.var[kVarUv + 1].at(fdx, fdy);
+              if (fc.perspective) qu *= w, qv *= w;
+              const UvFrame f = uv_frame(fc, full, x, y, glm::vec2(qu, qv));
+              ts.u[n] = f.uv.x;
+              ts.v[n] = f.uv.y;
+              ts.dudx[n] = f.dx.x;
+              ts.dvdx[n] = f.dx.y;
+              ts.dudy[n] = f.dy.x;
+              ts.dvdy[n] = f.dy.y;
+            }
+            counters.shaded += uint64_t(n);
+            sample_batch(*mat.base_color.texture, mat.base_color.sampler, n, ts.u, ts.v, ts.dudx, ts.dvdx, ts.dudy,
+                         ts.dvdy, ts.r, ts.g, ts.b, ts.a);
+            ShadeBatch tb = sb;
+            tb.tex_r = ts.r;
+            tb.tex_g = ts.g;
+            tb.tex_b = ts.b;
+            tb.tex_a = ts.a;
+            shade_batch(tb, ts.dx, ts.dy, n, ts.rgba);
+            n = 0;
+            for (uint64_t m = pass; m; m &= m - 1) {
+              const int p = std::countr_zero(m);
+              const size_t px = size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize);
+              std::memcpy(fb.color.data() + 4 * px, &ts.rgba[n++], 4);
+            }
           } else {
             for (uint64_t m = pass; m; m &= m - 1) {
               const int p = std::countr_zero(m);

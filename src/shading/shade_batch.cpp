@@ -13,7 +13,9 @@
 // The sRGB encode reproduces encode_srgb8's table lookup with gathers.
 //
 // shade_batch and shade_block share everything but their loops (RunJob):
-// the list loop loads the offsets and stores the colours contiguously, the
+// the list loop loads the offsets (and, with ShadeBatch::tex_r, the
+// base-colour multipliers: separate template instances, so the untextured
+// loops are unchanged) and stores the colours contiguously, the
 // block loop makes the offsets of 8x8 block pixels from lane iotas (exactly
 // offset_x/offset_y) and stores each row of a vector straight into the
 // framebuffer, whole when the mask covers it, else masked.
@@ -22,6 +24,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <type_traits>
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "shading/shade_batch.cpp"
@@ -74,6 +77,10 @@ struct ListJob {
   const float* dy;
   size_t n;
   uint32_t* rgba;
+  // Base-colour multipliers (ShadeBatch::tex_r..b), or null.
+  const float* tex_r;
+  const float* tex_g;
+  const float* tex_b;
 };
 struct BlockJob {
   int32_t fx, fy;  // pixel (0, 0), in 1/256 pixel
@@ -97,6 +104,13 @@ using VI = hn::Vec<DI>;
 
 struct V3 {
   VF x, y, z;
+};
+
+// The base-colour multipliers of a vector of fragments (TexV), or none
+// (NoTex: the untextured loops, which compile exactly as before).
+struct NoTex {};
+struct TexV {
+  VF r, g, b;
 };
 
 HWY_INLINE V3 Broadcast(DF d, const glm::vec3& v) {
@@ -185,9 +199,11 @@ HWY_INLINE VI Pack(VI r, VI g, VI b) {
                 hn::Or(hn::ShiftLeft<16>(b), hn::Set(di, static_cast<int32_t>(0xFF000000u))));
 }
 
-// The colour of Lanes(d) fragments at offsets (dx, dy).
-template <BatchKind kKind, bool kPerspective, bool kEyeAtInfinity>
-HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy) {
+// The colour of Lanes(d) fragments at offsets (dx, dy), their base colour
+// multiplied by `tex` when it is a TexV (glm's vec4 *=: one float multiply
+// per component; alpha does not reach the output).
+template <BatchKind kKind, bool kPerspective, bool kEyeAtInfinity, class Tex>
+HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy, const Tex& tex) {
   const SetupTriangle& t = *c.tri;
   VF w = hn::Zero(d);
   if constexpr (kPerspective) w = hn::Div(hn::Set(d, 1.0f), PlaneAt(d, t.inv_w, dx, dy));
@@ -208,6 +224,9 @@ HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy) {
                 EncodeUnorm(d, hn::Add(hn::Mul(nrm.z, half), half)));
   } else {
     V3 rgb = {var(kVarColor), var(kVarColor + 1), var(kVarColor + 2)};
+    if constexpr (std::is_same_v<Tex, TexV>) {
+      rgb = {hn::Mul(rgb.x, tex.r), hn::Mul(rgb.y, tex.g), hn::Mul(rgb.z, tex.b)};
+    }
     if constexpr (kKind == BatchKind::kBlinn || kKind == BatchKind::kPhong) {
       V3 nrm = SafeNormalize(d, V3{var(kVarNormal), var(kVarNormal + 1), var(kVarNormal + 2)});
       const VF sign = hn::Set(d, c.normal_sign);  // back faces: n = -n
@@ -260,25 +279,35 @@ HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy) {
 template <BatchKind kKind, bool kPerspective, bool kEyeAtInfinity>
 struct Shader {
   const BatchContext* c;
-  HWY_INLINE VI operator()(DF d, VF dx, VF dy) const {
-    return ShadeVector<kKind, kPerspective, kEyeAtInfinity>(d, *c, dx, dy);
+  template <class Tex>
+  HWY_INLINE VI operator()(DF d, VF dx, VF dy, const Tex& tex) const {
+    return ShadeVector<kKind, kPerspective, kEyeAtInfinity>(d, *c, dx, dy, tex);
   }
 };
 
-// shade_batch: whole vectors, then the tail padded with offset 0 in stack
-// arrays.
-template <class Shade>
+// shade_batch: whole vectors, then the tail padded with offset 0 (and
+// multiplier 0) in stack arrays. kTex: load the base-colour multipliers.
+template <bool kTex, class Shade>
 HWY_INLINE void RunJob(const ListJob& job, const Shade& shade) {
   const DF d;
   const DU du;
   const float* HWY_RESTRICT dx = job.dx;
   const float* HWY_RESTRICT dy = job.dy;
+  const float* HWY_RESTRICT tr = job.tex_r;
+  const float* HWY_RESTRICT tg = job.tex_g;
+  const float* HWY_RESTRICT tb = job.tex_b;
   uint32_t* HWY_RESTRICT rgba = job.rgba;
   const size_t n = job.n;
   const size_t lanes = hn::Lanes(d);
   size_t i = 0;
   for (; i + lanes <= n; i += lanes) {
-    const VI px = shade(d, hn::LoadU(d, dx + i), hn::LoadU(d, dy + i));
+    VI px;
+    if constexpr (kTex) {
+      px = shade(d, hn::LoadU(d, dx + i), hn::LoadU(d, dy + i),
+                 TexV{hn::LoadU(d, tr + i), hn::LoadU(d, tg + i), hn::LoadU(d, tb + i)});
+    } else {
+      px = shade(d, hn::LoadU(d, dx + i), hn::LoadU(d, dy + i), NoTex{});
+    }
     hn::StoreU(hn::BitCast(du, px), du, rgba + i);
   }
   if (i < n) {
@@ -289,7 +318,19 @@ HWY_INLINE void RunJob(const ListJob& job, const Shade& shade) {
     const size_t rest = n - i;
     std::memcpy(tx, dx + i, rest * sizeof(float));
     std::memcpy(ty, dy + i, rest * sizeof(float));
-    const VI px = shade(d, hn::Load(d, tx), hn::Load(d, ty));
+    VI px;
+    if constexpr (kTex) {
+      HWY_ALIGN float mr[kMax] = {};
+      HWY_ALIGN float mg[kMax] = {};
+      HWY_ALIGN float mb[kMax] = {};
+      std::memcpy(mr, tr + i, rest * sizeof(float));
+      std::memcpy(mg, tg + i, rest * sizeof(float));
+      std::memcpy(mb, tb + i, rest * sizeof(float));
+      px = shade(d, hn::Load(d, tx), hn::Load(d, ty),
+                 TexV{hn::Load(d, mr), hn::Load(d, mg), hn::Load(d, mb)});
+    } else {
+      px = shade(d, hn::Load(d, tx), hn::Load(d, ty), NoTex{});
+    }
     hn::Store(hn::BitCast(du, px), du, out);
     std::memcpy(rgba + i, out, rest * sizeof(uint32_t));
   }
@@ -330,8 +371,9 @@ HWY_INLINE void StoreSegment(DS ds, hn::Vec<DS> px, uint32_t bits, uint8_t* HWY_
 
 // shade_block: the vectors of Lanes(d) pixels in block order (p = 8 row +
 // column) that hold a pixel of the mask, offsets from integer iotas.
-template <class Shade>
+template <bool kTex, class Shade>
 HWY_INLINE void RunJob(const BlockJob& job, const Shade& shade) {
+  static_assert(!kTex, "shade_block has no base-colour multipliers");
   const DF d;
   const DI di;
   const DU du;
@@ -360,7 +402,7 @@ HWY_INLINE void RunJob(const BlockJob& job, const Shade& shade) {
     if (bits == 0) continue;
     const VF dx = (v & 7) == 0 ? dx0 : hn::Add(dx0, hn::Set(d, float(v & 7)));
     const VF dy = v < 8 ? dy0 : hn::Add(dy0, hn::Set(d, float(v >> 3)));
-    const auto px = hn::BitCast(du, shade(d, dx, dy));
+    const auto px = hn::BitCast(du, shade(d, dx, dy, NoTex{}));
     uint8_t* HWY_RESTRICT dst = color + (v / 8) * stride + 4 * (v % 8);
 #if CATMULL_SHADE_BLOCK_SEGMENTS
     if constexpr (kMax <= 8) {  // one row or part of one
@@ -391,44 +433,45 @@ HWY_INLINE void RunJob(const BlockJob& job, const Shade& shade) {
   }
 }
 
-template <BatchKind kKind, bool kPerspective, bool kEyeAtInfinity, class Job>
+template <BatchKind kKind, bool kPerspective, bool kEyeAtInfinity, bool kTex, class Job>
 HWY_NOINLINE void ShadeLoop(const BatchContext& c, const Job& job) {
-  RunJob(job, Shader<kKind, kPerspective, kEyeAtInfinity>{&c});
+  RunJob<kTex>(job, Shader<kKind, kPerspective, kEyeAtInfinity>{&c});
 }
 
-template <BatchKind kKind, class Job>
+template <BatchKind kKind, bool kTex, class Job>
 void ShadeKind(const BatchContext& c, bool perspective, bool eye_at_infinity, const Job& job) {
   if (perspective) {
     if (eye_at_infinity) {
-      ShadeLoop<kKind, true, true>(c, job);
+      ShadeLoop<kKind, true, true, kTex>(c, job);
     } else {
-      ShadeLoop<kKind, true, false>(c, job);
+      ShadeLoop<kKind, true, false, kTex>(c, job);
     }
   } else {
     if (eye_at_infinity) {
-      ShadeLoop<kKind, false, true>(c, job);
+      ShadeLoop<kKind, false, true, kTex>(c, job);
     } else {
-      ShadeLoop<kKind, false, false>(c, job);
+      ShadeLoop<kKind, false, false, kTex>(c, job);
     }
   }
 }
 
-// kUnlit, kGouraud, kBlinn, kPhong, kNormal.
-template <class Job>
+// kUnlit, kGouraud, kBlinn, kPhong, kNormal. kTex: multiply the base colour
+// (kNormal has none: its loops are the untextured ones).
+template <bool kTex, class Job>
 void ShadeMode(const BatchContext& c, Shading mode, bool perspective, bool eye_at_infinity,
                const Job& job) {
   switch (mode) {
     case Shading::kBlinn:
-      ShadeKind<BatchKind::kBlinn>(c, perspective, eye_at_infinity, job);
+      ShadeKind<BatchKind::kBlinn, kTex>(c, perspective, eye_at_infinity, job);
       break;
     case Shading::kPhong:
-      ShadeKind<BatchKind::kPhong>(c, perspective, eye_at_infinity, job);
+      ShadeKind<BatchKind::kPhong, kTex>(c, perspective, eye_at_infinity, job);
       break;
-    case Shading::kNormal:  // no lighting: the eye does not matter
-      ShadeKind<BatchKind::kNormal>(c, perspective, true, job);
+    case Shading::kNormal:  // no lighting: the eye does not matter; no base colour
+      ShadeKind<BatchKind::kNormal, false>(c, perspective, true, job);
       break;
     default:  // kUnlit, kGouraud: the colour varyings
-      ShadeKind<BatchKind::kColor>(c, perspective, true, job);
+      ShadeKind<BatchKind::kColor, kTex>(c, perspective, true, job);
       break;
   }
 }
@@ -436,11 +479,15 @@ void ShadeMode(const BatchContext& c, Shading mode, bool perspective, bool eye_a
 // The per-target entry points.
 void ShadeBatchTarget(const BatchContext& c, Shading mode, bool perspective, bool eye_at_infinity,
                       const ListJob& job) {
-  ShadeMode(c, mode, perspective, eye_at_infinity, job);
+  if (job.tex_r) {
+    ShadeMode<true>(c, mode, perspective, eye_at_infinity, job);
+  } else {
+    ShadeMode<false>(c, mode, perspective, eye_at_infinity, job);
+  }
 }
 void ShadeBlockTarget(const BatchContext& c, Shading mode, bool perspective, bool eye_at_infinity,
                       const BlockJob& job) {
-  ShadeMode(c, mode, perspective, eye_at_infinity, job);
+  ShadeMode<false>(c, mode, perspective, eye_at_infinity, job);
 }
 
 #undef CATMULL_SHADE_BLOCK_SEGMENTS
@@ -540,7 +587,8 @@ void shade_batch(const ShadeBatch& b, const float* dx, const float* dy, int n, u
   }
   const BatchContext c = make_context(*b.tri, lighting);
   HWY_DYNAMIC_DISPATCH(ShadeBatchTarget)
-  (c, b.mode, b.perspective, lighting.eye_at_infinity, ListJob{dx, dy, size_t(n), rgba});
+  (c, b.mode, b.perspective, lighting.eye_at_infinity,
+   ListJob{dx, dy, size_t(n), rgba, b.tex_r, b.tex_g, b.tex_b});
 }
 
 void shade_block(const ShadeBatch& b, int32_t fx, int32_t fy, uint64_t mask, uint8_t* color,

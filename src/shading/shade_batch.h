@@ -19,6 +19,19 @@ struct ShadeBatch {
   Shading mode = Shading::kUnlit;
   bool perspective = true;  // varyings are attr/w planes: multiply by 1 / (1/w)
   const Lighting* lighting = nullptr;
+  // Optional per-fragment base-colour multipliers (shade_batch only; what a
+  // material's base-colour texture sampled at each fragment): when tex_r is
+  // non-null, fragment i's base colour is the colour varyings times
+  // (tex_r[i], tex_g[i], tex_b[i], tex_a[i]), component by component (glm's
+  // vec4 *=), before the mode's shading. Indexed like dx/dy (compacted);
+  // tex_g and tex_b must then be non-null too. tex_a may be null: no mode's
+  // colour depends on the base alpha (the 8-bit alpha is always 255), so the
+  // kernels never read it. Modes that ignore the base colour (kFlat,
+  // kNormal) ignore the multipliers too, as shade_fragment does.
+  const float* tex_r = nullptr;
+  const float* tex_g = nullptr;
+  const float* tex_b = nullptr;
+  const float* tex_a = nullptr;
 };
 
 // True for the modes shade_batch implements. Textured or PBR materials go
@@ -32,9 +45,10 @@ inline bool can_shade_batch(Shading mode) {
 // (dx[i], dy[i]) (exact, as offset_x/offset_y give them), writing each
 // colour as RGBA8 packed little-endian (r in the low byte, the byte order of
 // Framebuffer::color) to rgba[i]. The result for every fragment is exactly
-// what the scalar path computes: base = the colour varyings, then
+// what the scalar path computes: base = the colour varyings, then (with
+// tex_r) base *= (tex_r[i], tex_g[i], tex_b[i], tex_a[i]), then
 // shade_fragment(mode, var, base, tri->back_facing, tri->flat_color, ...).
-// dx, dy and rgba need no alignment; n may be anything >= 0.
+// dx, dy, the tex arrays and rgba need no alignment; n may be anything >= 0.
 void shade_batch(const ShadeBatch& b, const float* dx, const float* dy, int n, uint32_t* rgba);
 
 // Shades the pixels of `mask` (bit p: block pixel (p % 8, p / 8), the
@@ -47,6 +61,7 @@ void shade_batch(const ShadeBatch& b, const float* dx, const float* dy, int n, u
 // float(fy + 256 * row) * (1.0f / 256), i.e. offset_x/offset_y of the
 // pixel (exact: |fx| + 256 * 7 < 2^24). No compaction: the offsets come
 // from lane iotas, and full rows are stored with whole-vector stores.
+// The tex multipliers of b are not used (b.tex_r must be null).
 // color needs no alignment; rows must not overlap (stride_bytes >= 32).
 void shade_block(const ShadeBatch& b, int32_t fx, int32_t fy, uint64_t mask, uint8_t* color,
                  size_t stride_bytes);

@@ -114,8 +114,9 @@ void shade_scalar(const ShadeBatch& b, const float* dx, const float* dy, int n, 
       const float q = t.var[k].at(dx[i], dy[i]);
       var[k] = b.perspective ? q * w : q;
     }
-    const glm::vec4 base(var[kVarColor], var[kVarColor + 1], var[kVarColor + 2],
-                         var[kVarColor + 3]);
+    glm::vec4 base(var[kVarColor], var[kVarColor + 1], var[kVarColor + 2], var[kVarColor + 3]);
+    // fragment_after_depth's base *= mat.base_color.sample(...).
+    if (b.tex_r) base *= glm::vec4(b.tex_r[i], b.tex_g[i], b.tex_b[i], b.tex_a ? b.tex_a[i] : 1.0f);
     uint8_t out[4];
     shade_fragment(b.mode, var, base, t.back_facing, t.flat_color, *b.lighting, out);
     std::memcpy(&rgba[i], out, 4);
@@ -126,7 +127,35 @@ struct Case {
   SetupTriangle tri;
   Lights lights;
   std::vector<float> dx, dy;  // kMaxStart + kMaxN exact offsets inside the bounding box
+  std::vector<float> tex[4];  // kMaxStart + kMaxN base-colour multipliers per channel
 };
+
+// A base-colour multiplier: mostly a texel in [0, 1], with the exact 0 and
+// 1, -0, values above 1, NaN, infinity and a subnormal mixed in.
+float random_multiplier(std::mt19937& rng) {
+  std::uniform_real_distribution<float> texel(0.0f, 1.0f), bright(1.0f, 8.0f);
+  switch (std::uniform_int_distribution<int>(0, 15)(rng)) {
+    case 0:
+    case 1:
+      return 0.0f;
+    case 2:
+    case 3:
+      return 1.0f;
+    case 4:
+      return NAN;
+    case 5:
+    case 6:
+      return bright(rng);
+    case 7:
+      return -0.0f;
+    case 8:
+      return INFINITY;
+    case 9:
+      return 1e-40f;
+    default:
+      return texel(rng);
+  }
+}
 
 std::vector<Case> make_cases(Interpolation interpolation, uint32_t seed, int count) {
   std::mt19937 rng(seed);
@@ -148,6 +177,9 @@ std::vector<Case> make_cases(Interpolation interpolation, uint32_t seed, int cou
       c.dx.push_back(float(fx(rng) - c.tri.x[0]) / 256.0f);
       c.dy.push_back(float(fy(rng) - c.tri.y[0]) / 256.0f);
     }
+    std::mt19937 tex_rng(rng());  // the triangles and offsets stay those of the seed
+    for (std::vector<float>& t : c.tex)
+      for (int i = 0; i < kMaxStart + kMaxN; ++i) t.push_back(random_multiplier(tex_rng));
     cases.push_back(std::move(c));
   }
   return cases;
@@ -181,11 +213,14 @@ const char* mode_name(Shading m) {
 // batches of kMaxN in the modes where the facing and the eye matter, for
 // volume: a one-ulp difference before the 8-bit encode shows in only a few
 // fragments per million.
+// textured: with the base-colour multipliers of each case (tex_a left null
+// in every other case: alpha never reaches the colour).
 constexpr int kLadderCases = 8;
 constexpr int kCases = 256;
 
-void check_all_targets(Interpolation interpolation, uint32_t seed) {
-  const std::vector<Case> cases = make_cases(interpolation, seed, kCases);
+void check_all_targets(Interpolation interpolation, uint32_t seed, bool textured = false,
+                       int count = kCases) {
+  const std::vector<Case> cases = make_cases(interpolation, seed, count);
   const std::vector<std::string> targets = simd_targets();
   ASSERT_FALSE(targets.empty());
   constexpr uint32_t kSentinel = 0xDEADBEEFu;
@@ -208,6 +243,12 @@ void check_all_targets(Interpolation interpolation, uint32_t seed) {
           b.mode = mode;
           b.perspective = interpolation == Interpolation::kPerspective;
           b.lighting = infinite ? &cs.lights.infinite : &cs.lights.finite;
+          if (textured) {
+            b.tex_r = cs.tex[0].data();
+            b.tex_g = cs.tex[1].data();
+            b.tex_b = cs.tex[2].data();
+            b.tex_a = c % 2 ? cs.tex[3].data() : nullptr;
+          }
           shade_scalar(b, cs.dx.data(), cs.dy.data(), kMaxStart + kMaxN, want.data());
           for (const std::string& target : targets) {
             ASSERT_TRUE(set_simd_target(target)) << target;
@@ -216,7 +257,14 @@ void check_all_targets(Interpolation interpolation, uint32_t seed) {
                  ladder ? std::span<const int>(kSizes) : std::span<const int>(kDense)) {
               const int start = n % (kMaxStart + 1);
               std::fill(got.begin(), got.end(), kSentinel);
-              shade_batch(b, cs.dx.data() + start, cs.dy.data() + start, n, got.data());
+              ShadeBatch bs = b;  // the multipliers start where the offsets do
+              if (textured) {
+                bs.tex_r += start;
+                bs.tex_g += start;
+                bs.tex_b += start;
+                if (bs.tex_a) bs.tex_a += start;
+              }
+              shade_batch(bs, cs.dx.data() + start, cs.dy.data() + start, n, got.data());
               compared += n;
               int bad = 0;
               for (int i = 0; i < n && bad < 3; ++i) {
@@ -225,8 +273,8 @@ void check_all_targets(Interpolation interpolation, uint32_t seed) {
                   ADD_FAILURE() << target << " " << mode_name(mode)
                                 << (b.perspective ? " perspective" : " affine")
                                 << (back ? " back" : " front")
-                                << (infinite ? " eye-at-infinity" : " eye") << " case " << c
-                                << " n=" << n << " fragment " << i << " (dx " << cs.dx[start + i]
+                                << (infinite ? " eye-at-infinity" : " eye")
+                                << (textured ? " textured" : "") << " case " << c << " n=" << n << " fragment " << i << " (dx " << cs.dx[start + i]
                                 << ", dy " << cs.dy[start + i] << "): got 0x" << std::hex << got[i]
                                 << ", want 0x" << want[start + i] << std::dec;
                 }
@@ -239,7 +287,7 @@ void check_all_targets(Interpolation interpolation, uint32_t seed) {
     }
   }
   set_simd_target("");
-  EXPECT_GT(compared, 1000000);
+  EXPECT_GT(compared, count * 4000);
 }
 
 TEST(ShadeBatch, MatchesScalarOnEveryTargetPerspective) {
@@ -248,6 +296,51 @@ TEST(ShadeBatch, MatchesScalarOnEveryTargetPerspective) {
 
 TEST(ShadeBatch, MatchesScalarOnEveryTargetAffine) {
   check_all_targets(Interpolation::kAffine, 98765u);
+}
+
+// With per-fragment base-colour multipliers (a base-colour texture's
+// samples): base *= (tex_r, tex_g, tex_b, tex_a) before shading, exactly.
+TEST(ShadeBatch, TexturedMatchesScalarOnEveryTargetPerspective) {
+  check_all_targets(Interpolation::kPerspective, 4242u, true, 128);
+}
+
+TEST(ShadeBatch, TexturedMatchesScalarOnEveryTargetAffine) {
+  check_all_targets(Interpolation::kAffine, 8484u, true, 128);
+}
+
+// The multiplication itself, by hand: unlit colour (0.5, 0.25, 1) times
+// (0.5, 4, 0) is (0.25, 1, 0) -> sRGB (137, 255, 0) on every target, and a
+// NaN multiplier gives 0 like a NaN colour.
+TEST(ShadeBatch, TexturedUnlitByHand) {
+  SetupTriangle tri{};
+  tri.inv_w = Plane{1.0f, 0.0f, 0.0f};
+  tri.var[kVarColor] = Plane{0.5f, 0.0f, 0.0f};
+  tri.var[kVarColor + 1] = Plane{0.25f, 0.0f, 0.0f};
+  tri.var[kVarColor + 2] = Plane{1.0f, 0.0f, 0.0f};
+  Lighting light;
+  const float dx[2] = {0.0f, 1.0f}, dy[2] = {0.0f, 2.0f};
+  const float tr[2] = {0.5f, NAN}, tg[2] = {4.0f, 1.0f}, tb[2] = {0.0f, 1.0f};
+  const uint32_t want[2] = {0xFF00FF00u | uint32_t(encode_srgb8(0.25f)),
+                            0xFF000000u | uint32_t(encode_srgb8(0.25f)) << 8 | 0xFF0000u};
+  EXPECT_EQ(encode_srgb8(0.25f), 137);
+  for (const std::string& target : simd_targets()) {
+    ASSERT_TRUE(set_simd_target(target));
+    for (const bool perspective : {false, true}) {
+      ShadeBatch b;
+      b.tri = &tri;
+      b.mode = Shading::kUnlit;
+      b.perspective = perspective;
+      b.lighting = &light;
+      b.tex_r = tr;
+      b.tex_g = tg;
+      b.tex_b = tb;
+      uint32_t got[2] = {};
+      shade_batch(b, dx, dy, 2, got);
+      EXPECT_EQ(got[0], want[0]) << target;
+      EXPECT_EQ(got[1], want[1]) << target;
+    }
+  }
+  set_simd_target("");
 }
 
 // ---- shade_block ------------------------------------------------------------
