@@ -43,6 +43,7 @@ struct FrontEndChunk {
   // records of the triangles whose bounding box touches tile b, in order.
   std::vector<uint32_t> bin_start;
   std::vector<BinRecord> bin_items;
+  std::vector<BinRecord> records;  // one per triangle, in order (binning's input)
 };
 
 // Per-frame inputs of the front end.

@@ -139,19 +139,12 @@ void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, i
       FrontEndChunk& ch = chunks[size_t(c)];
       ch.bin_start.assign(tiles + 1, 0);
       // Count, prefix-sum, fill: each bin lists its triangles in order.
-      for (const SetupTriangle& t : ch.triangles) {
-        for (int ty = t.min_y / kTileSize; ty <= t.max_y / kTileSize; ++ty)
-          for (int tx = t.min_x / kTileSize; tx <= t.max_x / kTileSize; ++tx)
-            ++ch.bin_start[size_t(ty) * size_t(tiles_x_) + size_t(tx) + 1];
-      }
-      for (size_t b = 0; b < tiles; ++b) ch.bin_start[b + 1] += ch.bin_start[b];
-      ch.bin_items.resize(ch.bin_start[tiles]);
-      // Fill from a running cursor per tile (bin_start shifted by one).
-      for (size_t b = tiles; b > 0; --b) ch.bin_start[b] = ch.bin_start[b - 1];
-      ch.bin_start[0] = 0;
+      // One pass over the set-up triangles makes the records and counts
+      // them per tile; the fill then reads only the records.
+      ch.records.resize(ch.triangles.size());
       for (uint32_t i = 0; i < uint32_t(ch.triangles.size()); ++i) {
         const SetupTriangle& t = ch.triangles[i];
-        BinRecord r;
+        BinRecord& r = ch.records[i];
         for (int v = 0; v < 3; ++v) r.x[v] = t.x[v], r.y[v] = t.y[v];
         r.min_x = int16_t(t.min_x);
         r.min_y = int16_t(t.min_y);
@@ -165,6 +158,16 @@ void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, i
         r.unused = 0;
         for (int ty = t.min_y / kTileSize; ty <= t.max_y / kTileSize; ++ty)
           for (int tx = t.min_x / kTileSize; tx <= t.max_x / kTileSize; ++tx)
+            ++ch.bin_start[size_t(ty) * size_t(tiles_x_) + size_t(tx) + 1];
+      }
+      for (size_t b = 0; b < tiles; ++b) ch.bin_start[b + 1] += ch.bin_start[b];
+      ch.bin_items.resize(ch.bin_start[tiles]);
+      // Fill from a running cursor per tile (bin_start shifted by one).
+      for (size_t b = tiles; b > 0; --b) ch.bin_start[b] = ch.bin_start[b - 1];
+      ch.bin_start[0] = 0;
+      for (const BinRecord& r : ch.records) {
+        for (int ty = r.min_y / kTileSize; ty <= r.max_y / kTileSize; ++ty)
+          for (int tx = r.min_x / kTileSize; tx <= r.max_x / kTileSize; ++tx)
             ch.bin_items[ch.bin_start[size_t(ty) * size_t(tiles_x_) + size_t(tx) + 1]++] = r;
       }
     }
@@ -364,8 +367,26 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
               }
             }
             if (!shade) continue;
-            shade_block(sb, args.fx, args.fy, pass,
-                        fb.color.data() + 4 * (size_t(y0) * size_t(width_) + size_t(x0)), 4 * size_t(width_));
+            if (bit_count(pass) > kBlockPixels / 2) {
+              // Dense: shade the block in place.
+              shade_block(sb, args.fx, args.fy, pass,
+                          fb.color.data() + 4 * (size_t(y0) * size_t(width_) + size_t(x0)), 4 * size_t(width_));
+              continue;
+            }
+            // Sparse: compact the samples into full vectors, then scatter.
+            int n = 0;
+            for (uint64_t m = pass; m; m &= m - 1, ++n) {
+              const int p = std::countr_zero(m);
+              ts.dx[n] = offset_x(full, x0 + p % kBlockSize);
+              ts.dy[n] = offset_y(full, y0 + p / kBlockSize);
+            }
+            shade_batch(sb, ts.dx, ts.dy, n, ts.rgba);
+            n = 0;
+            for (uint64_t m = pass; m; m &= m - 1) {
+              const int p = std::countr_zero(m);
+              const size_t px = size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize);
+              std::memcpy(fb.color.data() + 4 * px, &ts.rgba[n++], 4);
+            }
           } else if (textured) {
             if (!fb.id.empty()) {
               for (uint64_t m = pass; m; m &= m - 1) {
