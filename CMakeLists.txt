@@ -73,8 +73,9 @@ target_include_directories(catmull SYSTEM PRIVATE /usr/include/stb)
 find_package(tinyexr REQUIRED)
 target_link_libraries(catmull PRIVATE tinyexr::tinyexr)
 # SIMD kernels: Google Highway with runtime dispatch. Every attainable
-# target is compiled (EMU128, the portable scalar one, included) so that the
-# equivalence tests can run each of them (catmull/simd.h).
+# target is compiled (the portable one included: SCALAR with Highway 1.0.3
+# on GCC 12.2, EMU128 elsewhere) so that the equivalence tests can run each
+# of them (catmull/simd.h).
 find_package(hwy REQUIRED)
 target_link_libraries(catmull PRIVATE hwy::hwy)
 target_compile_definitions(catmull PRIVATE HWY_COMPILE_ALL_ATTAINABLE)

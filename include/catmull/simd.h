@@ -20,7 +20,8 @@ std::string simd_target();
 // Restricts the kernels to `name` (one of simd_targets()); "" or "best"
 // returns to the best target. Returns false, changing nothing, for an
 // unknown or unsupported name. Process-wide: call it between renders, not
-// during one.
+// during one. (simd_targets() and simd_target() only read; they may be
+// called at any time.)
 bool set_simd_target(const std::string& name);
 
 }  // namespace catmull

@@ -1,8 +1,9 @@
 // SIMD shading of many fragments of one triangle (shade_batch.h), with
 // Google Highway's runtime dispatch: foreach_target.h compiles the part
 // between HWY_BEFORE_NAMESPACE and HWY_AFTER_NAMESPACE once per target
-// (HWY_COMPILE_ALL_ATTAINABLE: EMU128 included), and shade_batch picks the
-// best one the CPU has, or the one catmull::set_simd_target chose.
+// (HWY_COMPILE_ALL_ATTAINABLE: the portable SCALAR target included), and
+// shade_batch picks the best one the CPU has, or the one
+// catmull::set_simd_target chose.
 //
 // Bit-identical to the scalar path: every operation below is the IEEE
 // float operation the scalar code performs, in the same order (Plane::at,
