@@ -25,6 +25,16 @@ struct Framebuffer {
   std::vector<float> normal;       // kAovNormal: (x, y, z) per pixel
   std::vector<uint32_t> overdraw;  // kAovOverdraw
 
+  // Multisampled targets (RenderOptions::msaa or ssaa above 1), released
+  // otherwise: `samples` per pixel, sample s of pixel p at p * samples + s,
+  // at the positions of sample_pattern(samples) (catmull/sample_pattern.h).
+  // `color` above holds their resolve. Under MSAA `zbuffer` is the depth of
+  // the single-sample AOV pass when one ran (any AOV asked), else the clear
+  // value.
+  int samples = 1;
+  std::vector<uint8_t> sample_color;  // RGBA8, sRGB-encoded, straight alpha (4 per sample)
+  std::vector<float> sample_zbuffer;  // float32 window depth per sample
+
   size_t pixel_count() const { return size_t(width) * size_t(height); }
 };
 

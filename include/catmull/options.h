@@ -8,6 +8,7 @@
 
 #include <glm/glm.hpp>
 
+#include "catmull/scene.h"
 #include "catmull/texture.h"
 
 namespace catmull {
@@ -68,6 +69,16 @@ inline std::vector<Light> default_lights() {
 
 enum class CullMode { kNone, kBack, kFront };
 
+// How BLEND materials (and every mesh under RenderOptions::blend) are
+// composited. Opaque and MASK surfaces are drawn first in every mode except
+// kUnsorted.
+enum class Transparency {
+  kOit,       // per-pixel fragment lists sorted by depth (an A-buffer): independent of triangle order
+  kSorted,    // meshes sorted back to front by the distance of their bounds' centre, then blended in order
+  kUnsorted,  // blended in submission order, interleaved with opaque draws (what a naive renderer shows)
+};
+
+
 // Arbitrary output variables (conventions.md, "Outputs"). A bit set means
 // the Framebuffer holds that buffer after a render.
 enum Aov : uint32_t {
@@ -108,6 +119,29 @@ struct RenderOptions {
   std::optional<TextureFilter> texture_filter;
   int anisotropy = 1;  // > 1: anisotropic filtering up to this many probes (--aniso)
   uint32_t aovs = kAovNone;
+
+  // Anti-aliasing (conventions.md, "MSAA"): samples per pixel, 1, 2, 4, 8 or
+  // 16, at the standard Direct3D / Vulkan positions. msaa: coverage and depth
+  // per sample, the shader run once per pixel per triangle (at the centre,
+  // or the centroid of the covered samples when the centre is outside).
+  // ssaa: the shader run at every sample (the quality reference). At most
+  // one of the two above 1. The resolve is a box filter in linear light;
+  // the AOVs come from a single-sample pass at pixel centres.
+  int msaa = 1;
+  int ssaa = 1;
+  int samples() const { return msaa > ssaa ? msaa : ssaa; }
+
+  // Transparency: BLEND materials use their blend equation (kAlpha unless
+  // the material says otherwise); `blend`, when set, makes every mesh
+  // transparent with that equation (BlendMode: catmull/scene.h) (--blend). Transparent surfaces test
+  // depth against the opaque ones but never write it, and stay out of the
+  // AOVs (which hold the nearest opaque or masked surface; overdraw counts
+  // them).
+  Transparency transparency = Transparency::kOit;
+  std::optional<BlendMode> blend;
+  // kOit: memory for the fragment lists. A frame that needs more falls back
+  // to kSorted for its transparent surfaces (RenderStats::oit_overflow).
+  size_t oit_budget_bytes = size_t(256) << 20;
 
   DepthFunc effective_depth_func() const {
     if (depth_func) return *depth_func;

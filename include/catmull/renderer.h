@@ -22,6 +22,15 @@ struct RenderStats {
   uint64_t triangles_rasterized = 0; // set up and sent to the rasterizer (after clipping)
   uint64_t fragments = 0;            // samples covered
   uint64_t fragments_shaded = 0;     // samples that passed the depth test
+  // Colour shader runs: one per shaded sample at 1x and under SSAA, one
+  // per pixel per triangle under MSAA; 0 with Shading::kNone. (Under MSAA
+  // `fragments` and `fragments_shaded` count samples of the colour pass.)
+  uint64_t shader_invocations = 0;
+  // Transparency::kOit: fragments stored in the lists; overflow: the
+  // budget was exceeded and the frame's transparent surfaces fell back to
+  // kSorted.
+  uint64_t oit_fragments = 0;
+  bool oit_overflow = false;
 };
 
 // Checks what a render would be refused for, before anything is allocated:

@@ -38,6 +38,14 @@ struct TextureRef {
 
 enum class AlphaMode { kOpaque, kMask, kBlend };
 
+// The blend equation of a transparent surface, in linear light against the
+// colour already in the target (conventions.md: the target stores sRGB8).
+enum class BlendMode {
+  kAlpha,          // src * a + dst * (1 - a)        (glTF alphaMode BLEND)
+  kAdditive,       // src * a + dst
+  kPremultiplied,  // src + dst * (1 - a), src already multiplied by a
+};
+
 struct Material {
   std::string name;
   // Linear RGBA. Used where the mesh has no vertex colours; unset means
@@ -57,6 +65,7 @@ struct Material {
   TextureRef emissive_texture;            // sRGB
   AlphaMode alpha_mode = AlphaMode::kOpaque;
   float alpha_cutoff = 0.5f;
+  BlendMode blend = BlendMode::kAlpha;  // the equation of kBlend
   bool double_sided = false;
   // Classic (OBJ/MTL): Ks and Ns.
   glm::vec3 specular{0.0f};
