@@ -190,6 +190,27 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
            {{"none", CullMode::kNone}, {"back", CullMode::kBack}, {"front", CullMode::kFront}},
            "none (default; single-sided glTF materials still cull back faces), back or front; given, it applies to every mesh");
   render->add_option("--background", background, "R,G,B[,A], linear 0..1 (default 0.05,0.05,0.05,1)");
+  auto* msaa_opt = render->add_option("--msaa", o.msaa,
+                     "multisample anti-aliasing: 1, 2, 4, 8 or 16 samples per pixel (coverage and "
+                     "depth per sample, shading once per pixel per triangle)")
+      ->check(CLI::IsMember({1, 2, 4, 8, 16}));
+  render->add_option("--ssaa", o.ssaa,
+                     "supersampling: 1, 2, 4, 8 or 16 samples per pixel, every sample shaded (the "
+                     "quality reference)")
+      ->check(CLI::IsMember({1, 2, 4, 8, 16}))
+      ->excludes(msaa_opt);
+  add_enum(*render, "--transparency", o.transparency,
+           {{"oit", Transparency::kOit}, {"sorted", Transparency::kSorted}, {"unsorted", Transparency::kUnsorted}},
+           "how BLEND materials composite: oit (default: per-pixel fragment lists sorted by depth), "
+           "sorted (meshes back to front) or unsorted (submission order)");
+  std::optional<BlendMode> blend;
+  render->add_option("--blend", blend,
+                     "make every mesh transparent with this blend equation: alpha|additive|premultiplied")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, BlendMode>{{"alpha", BlendMode::kAlpha},
+                                           {"additive", BlendMode::kAdditive},
+                                           {"premultiplied", BlendMode::kPremultiplied}},
+          CLI::ignore_case));
   render->add_option("--threads", o.threads, "worker threads (default 0: all cores)")
       ->check(CLI::Range(0, 1024));
   render->add_option("--aov", aov_specs,
@@ -287,6 +308,7 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
       if (o.lights.size() > 8) throw CLI::ValidationError("--light", "at most 8 lights");
     }
     if (filter) o.texture_filter = filter;
+    if (blend) o.blend = blend;
     out.shading_given = shading_option->count() > 0;
     // An explicit --cull is the whole rule, also for single-sided glTF materials.
     if (cull_option->count() > 0) o.cull_single_sided = false;

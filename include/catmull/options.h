@@ -8,7 +8,7 @@
 
 #include <glm/glm.hpp>
 
-#include "catmull/scene.h"
+#include "catmull/blend.h"
 #include "catmull/texture.h"
 
 namespace catmull {
@@ -133,7 +133,7 @@ struct RenderOptions {
 
   // Transparency: BLEND materials use their blend equation (kAlpha unless
   // the material says otherwise); `blend`, when set, makes every mesh
-  // transparent with that equation (BlendMode: catmull/scene.h) (--blend). Transparent surfaces test
+  // transparent with that equation (catmull/blend.h) (--blend). Transparent surfaces test
   // depth against the opaque ones but never write it, and stay out of the
   // AOVs (which hold the nearest opaque or masked surface; overdraw counts
   // them).

@@ -13,6 +13,7 @@
 
 #include <glm/glm.hpp>
 
+#include "catmull/blend.h"
 #include "catmull/camera.h"
 #include "catmull/texture.h"
 
@@ -37,14 +38,6 @@ struct TextureRef {
 };
 
 enum class AlphaMode { kOpaque, kMask, kBlend };
-
-// The blend equation of a transparent surface, in linear light against the
-// colour already in the target (conventions.md: the target stores sRGB8).
-enum class BlendMode {
-  kAlpha,          // src * a + dst * (1 - a)        (glTF alphaMode BLEND)
-  kAdditive,       // src * a + dst
-  kPremultiplied,  // src + dst * (1 - a), src already multiplied by a
-};
 
 struct Material {
   std::string name;

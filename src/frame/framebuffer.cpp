@@ -27,7 +27,7 @@ uint32_t clear_color_rgba8(const glm::vec4& background) {
 }
 
 void prepare_framebuffer(Framebuffer& fb, int width, int height, uint32_t aovs,
-                         const glm::vec4& background, float depth_clear, bool clear) {
+                         const glm::vec4& background, float depth_clear, bool clear, int samples) {
   fb.width = width;
   fb.height = height;
   fb.aovs = aovs;
@@ -43,6 +43,17 @@ void prepare_framebuffer(Framebuffer& fb, int width, int height, uint32_t aovs,
   prepare(fb.bary, (aovs & kAovBary) != 0, n * 2, 0.0f, clear);
   prepare(fb.normal, (aovs & kAovNormal) != 0, n * 3, 0.0f, clear);
   prepare(fb.overdraw, (aovs & kAovOverdraw) != 0, n, 0u, clear);
+  fb.samples = samples > 1 ? samples : 1;
+  const size_t ns = n * size_t(fb.samples);
+  if (samples > 1) {
+    fb.sample_color.resize(ns * 4);
+    if (clear) {
+      for (size_t i = 0; i < ns; ++i) std::memcpy(fb.sample_color.data() + i * 4, &bg, 4);
+    }
+  } else {
+    std::vector<uint8_t>().swap(fb.sample_color);
+  }
+  prepare(fb.sample_zbuffer, samples > 1, ns, depth_clear, clear);
 }
 
 }  // namespace catmull::detail

@@ -10,6 +10,7 @@
 
 #include "catmull/framebuffer.h"
 #include "catmull/options.h"
+#include "catmull/sample_pattern.h"
 #include "depth/depth_test.h"
 #include "raster/edge_function.h"
 #include "setup/triangle_setup.h"
@@ -22,8 +23,10 @@ namespace catmull::detail {
 struct ThreadCounters {
   uint64_t fragments = 0;
   uint64_t shaded = 0;
-  char pad[48];
+  uint64_t invocations = 0;  // shader runs (counted only where they differ from `shaded`: MSAA)
+  char pad[40];
 };
+static_assert(sizeof(ThreadCounters) == 64);
 
 // Per-frame state shared (read-only) by the raster threads.
 struct FrameContext {
@@ -38,6 +41,13 @@ struct FrameContext {
   uint32_t varying_mask = 0; // bit k: varying k is needed this frame
   uint32_t clear_color = 0;  // RGBA8 packed (the fast path clears per tile)
   float clear_depth = 0.0f;
+  // MSAA / SSAA (pipeline/msaa.h): samples per pixel, whether every sample
+  // is shaded, and sample s's position in 1/256 pixel from the pixel's
+  // top-left corner. samples == 1: the centre, and none of this is used.
+  int samples = 1;
+  bool sample_shading = false;
+  int sample_x[kMaxSamples] = {};
+  int sample_y[kMaxSamples] = {};
 };
 
 // Sample offsets from snapped vertex 0, in pixels; exact (limits.h).
@@ -76,6 +86,53 @@ inline UvFrame uv_frame(const FrameContext& fc, const SetupTriangle& t, int x, i
   return f;
 }
 
+// The varyings of the frame's mask at offset (dx, dy) from vertex 0
+// (perspective-divided unless affine); returns w = 1 / (1/w).
+inline float interpolate_varyings(const FrameContext& fc, const SetupTriangle& t, float dx, float dy,
+                                  float var[kNumVaryings]) {
+  const float inv_w = t.inv_w.at(dx, dy);
+  const float w = 1.0f / inv_w;
+  for (int k = 0; k < kNumVaryings; ++k) {
+    if (!(fc.varying_mask & (1u << k))) {
+      var[k] = 0.0f;
+      continue;
+    }
+    const float q = t.var[k].at(dx, dy);
+    var[k] = fc.perspective ? q * w : q;
+  }
+  return w;
+}
+
+// The base colour at a shading point of pixel (x, y): vertex or material
+// colour times the base-colour texture (when shading or an alpha cutoff
+// needs it), and the uv frame the texture was sampled with.
+inline glm::vec4 base_color_at(const FrameContext& fc, const SetupTriangle& t, int x, int y,
+                               const float var[kNumVaryings], UvFrame& uv) {
+  const MaterialBinding& mat = fc.materials[t.mesh];
+  glm::vec4 base(var[kVarColor], var[kVarColor + 1], var[kVarColor + 2], var[kVarColor + 3]);
+  const bool shade = fc.options->shading != Shading::kNone;
+  if (mat.needs_uv_derivatives && (shade || mat.alpha_mask)) {
+    uv = uv_frame(fc, t, x, y, glm::vec2(var[kVarUv], var[kVarUv + 1]));
+    if (mat.base_color) base *= mat.base_color.sample(uv.uv, uv.dx, uv.dy);
+  }
+  return base;
+}
+
+// The colour of a shading point, RGBA8 sRGB-encoded into out[4] (the
+// frame's shading mode; not kNone).
+inline void shade_color(const FrameContext& fc, const SetupTriangle& t, const float var[kNumVaryings],
+                        const glm::vec4& base, const UvFrame& uv, uint8_t out[4]) {
+  if (fc.options->shading == Shading::kPbr) {
+    const glm::vec3 c = shade_material_pbr(fc.materials[t.mesh], var, base, uv, t.back_facing, fc.lighting);
+    out[0] = encode_srgb8(c.r);
+    out[1] = encode_srgb8(c.g);
+    out[2] = encode_srgb8(c.b);
+    out[3] = 255;
+  } else {
+    shade_fragment(fc.options->shading, var, base, t.back_facing, t.flat_color, fc.lighting, out);
+  }
+}
+
 // Everything after a passed depth test: interpolation, alpha cutoff, the z
 // write into *zslot, AOVs and shading of the sample at pixel (x, y) with
 // window depth z.
@@ -85,26 +142,12 @@ inline void fragment_after_depth(const FrameContext& fc, const SetupTriangle& t,
   const size_t p = size_t(y) * size_t(fb.width) + size_t(x);
   const float dx = offset_x(t, x);
   const float dy = offset_y(t, y);
-  const float inv_w = t.inv_w.at(dx, dy);
-  const float w = 1.0f / inv_w;
   float var[kNumVaryings];
-  for (int k = 0; k < kNumVaryings; ++k) {
-    if (!(fc.varying_mask & (1u << k))) {
-      var[k] = 0.0f;
-      continue;
-    }
-    const float q = t.var[k].at(dx, dy);
-    var[k] = fc.perspective ? q * w : q;
-  }
+  const float w = interpolate_varyings(fc, t, dx, dy, var);
 
   const MaterialBinding& mat = fc.materials[t.mesh];
-  glm::vec4 base(var[kVarColor], var[kVarColor + 1], var[kVarColor + 2], var[kVarColor + 3]);
   UvFrame uv;
-  const bool shade = fc.options->shading != Shading::kNone;
-  if (mat.needs_uv_derivatives && (shade || mat.alpha_mask)) {
-    uv = uv_frame(fc, t, x, y, glm::vec2(var[kVarUv], var[kVarUv + 1]));
-    if (mat.base_color) base *= mat.base_color.sample(uv.uv, uv.dx, uv.dy);
-  }
+  const glm::vec4 base = base_color_at(fc, t, x, y, var, uv);
   // Alpha cutoff before anything is written: a discarded fragment leaves the
   // z-buffer as it was.
   if (mat.alpha_mask && !(base.a >= mat.material->alpha_cutoff)) return;
@@ -133,17 +176,8 @@ inline void fragment_after_depth(const FrameContext& fc, const SetupTriangle& t,
     fb.normal[3 * p + 1] = n.y;
     fb.normal[3 * p + 2] = n.z;
   }
-  if (!shade) return;  // visibility only: the colour target keeps the background
-  uint8_t* out = fb.color.data() + 4 * p;
-  if (fc.options->shading == Shading::kPbr) {
-    const glm::vec3 c = shade_material_pbr(mat, var, base, uv, t.back_facing, fc.lighting);
-    out[0] = encode_srgb8(c.r);
-    out[1] = encode_srgb8(c.g);
-    out[2] = encode_srgb8(c.b);
-    out[3] = 255;
-  } else {
-    shade_fragment(fc.options->shading, var, base, t.back_facing, t.flat_color, fc.lighting, out);
-  }
+  if (fc.options->shading == Shading::kNone) return;  // visibility only: the colour target keeps the background
+  shade_color(fc, t, var, base, uv, fb.color.data() + 4 * p);
 }
 
 // The AOVs of a sample that passed, for the fast path's batch shading (the

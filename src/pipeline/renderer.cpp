@@ -16,6 +16,7 @@
 #include "geometry/vertex_stage.h"
 #include "pipeline/fragment.h"
 #include "pipeline/front_end.h"
+#include "pipeline/msaa.h"
 #include "pipeline/tiled_path.h"
 #include "raster/edge_raster.h"
 #include "raster/scanline_raster.h"
@@ -37,6 +38,13 @@ Result<void> validate(const RenderOptions& o, const Camera& camera) {
                       " is too large (at most " + std::to_string(kMaxImageSide) + " per side)");
   if (o.threads < 0 || o.threads > 1024)
     return make_error("threads must be in 0..1024 (0: all cores), got " + std::to_string(o.threads));
+  if (!valid_sample_count(o.msaa))
+    return make_error("msaa must be 1, 2, 4, 8 or 16 samples, got " + std::to_string(o.msaa));
+  if (!valid_sample_count(o.ssaa))
+    return make_error("ssaa must be 1, 2, 4, 8 or 16 samples, got " + std::to_string(o.ssaa));
+  if (o.msaa > 1 && o.ssaa > 1)
+    return make_error("msaa and ssaa cannot both be above 1 (got msaa " + std::to_string(o.msaa) + ", ssaa " +
+                      std::to_string(o.ssaa) + ")");
   if (!o.ndc) {
     const char* problem = camera_problem(camera);
     if (*problem) return make_error(problem);
@@ -96,7 +104,10 @@ struct Renderer::Impl {
   FrontEnd front_end;
   TiledPath tiled;
   std::vector<ThreadCounters> counters;
+  std::vector<ThreadCounters> aov_counters;      // the single-sample AOV pass under MSAA (not reported)
+  std::vector<std::vector<uint16_t>> masks;      // reference MSAA: per thread, a band's coverage masks
   std::vector<MaterialBinding> materials;  // one per mesh, reused
+  RenderOptions aov_options;               // the AOV pass's options under MSAA
   ThreadPool pool;
 };
 
@@ -165,10 +176,12 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   uint32_t aovs = options.aovs;
   // The depth view needs eye depth and coverage.
   if (options.shading == Shading::kDepth) aovs |= kAovDepth | kAovId;
-  const bool fast = options.path == RenderPath::kFast && options.rasterizer != Rasterizer::kScanline;
+  const int samples = options.samples();
+  const bool fast = options.path == RenderPath::kFast && options.rasterizer != Rasterizer::kScanline &&
+                    samples == 1;
   // The fast path clears each tile on the thread that renders it.
   prepare_framebuffer(fb, options.width, options.height, aovs, options.background,
-                      depth_clear_value(reversed_depth), !fast);
+                      depth_clear_value(reversed_depth), !fast, samples);
 
   // ---- frame constants: transforms, clip planes, lighting, materials --------
   const glm::mat4 clip_from_world =
@@ -184,6 +197,7 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   fc.depth_func = options.effective_depth_func();
   fc.ndc_reversed = ndc_reversed;
   fc.ortho = !options.ndc && camera.projection == Projection::kOrthographic;
+  set_sample_pattern(fc, samples, options.ssaa > 1);
   const glm::mat4 eye_from_world = options.ndc ? glm::mat4(1.0f) : view_matrix(camera);
   if (options.ndc) {
     fc.lighting.light_dir = glm::vec3(0.0f, 0.0f, -1.0f);  // NDC: the viewer looks down +z
@@ -242,6 +256,10 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   fe.params.interpolation = options.interpolation;
   fe.params.cull = options.cull;
   fe.params.varying_mask = fc.varying_mask;
+  for (int s = 0; s < fc.samples; ++s) {
+    fe.params.sample_lo = std::min({fe.params.sample_lo, fc.sample_x[s], fc.sample_y[s]});
+    fe.params.sample_hi = std::max({fe.params.sample_hi, fc.sample_x[s], fc.sample_y[s]});
+  }
   // Chunks of ~16k triangles, at least one per thread: enough to balance
   // the threads, few enough that each tile's walk over the chunks is cheap.
   uint64_t total = 0;
@@ -263,33 +281,90 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
     // ---- reference path: rows dealt to threads in bands ----------------------
     const int bands = (options.height + kBandRows - 1) / kBandRows;
     const int raster_threads = std::max(1, std::min(threads, bands));
-    im.counters.assign(size_t(raster_threads), ThreadCounters{});
-    im.pool.run(raster_threads, [&](int k) {
-      ThreadCounters& counters = im.counters[size_t(k)];
+    // Calls fn(t, row_begin, row_end) for every triangle and band of thread
+    // k, triangles in submission order.
+    auto for_each_band = [&](int k, auto&& fn) {
       for (const FrontEndChunk& chunk : chunks) {
         for (const SetupTriangle& t : chunk.triangles) {
           const int first_band = t.min_y / kBandRows;
           const int last_band = t.max_y / kBandRows;
           // This thread's first band at or after first_band.
           int b = first_band + ((k - first_band % raster_threads) + raster_threads) % raster_threads;
-          for (; b <= last_band; b += raster_threads) {
-            const int row_begin = b * kBandRows;
-            const int row_end = row_begin + kBandRows;
-            auto visit = [&](int x, int y) { process_fragment(fc, t, x, y, counters); };
-            if (scanline) {
-              raster_scanline(t, row_begin, row_end, visit);
-            } else {
-              raster_edge(t, row_begin, row_end, visit);
-            }
-          }
+          for (; b <= last_band; b += raster_threads) fn(t, b * kBandRows, b * kBandRows + kBandRows);
         }
       }
-    });
+    };
+    auto raster = [&](const SetupTriangle& t, int row_begin, int row_end, auto&& visit, int sx, int sy) {
+      if (scanline) {
+        raster_scanline(t, row_begin, row_end, visit, sx, sy);
+      } else {
+        raster_edge(t, row_begin, row_end, visit, sx, sy);
+      }
+    };
+    // Single-sample: the colour and every AOV. Under MSAA: the AOVs only,
+    // from pixel centres (conventions.md), with the colour shader off.
+    RenderOptions& aov_options = im.aov_options;  // assigned into kept capacity: no allocation
+    aov_options = options;
+    aov_options.shading = Shading::kNone;
+    FrameContext aov_fc = fc;
+    aov_fc.options = &aov_options;
+    set_sample_pattern(aov_fc, 1, false);
+    const bool single_pass = samples == 1 || aovs != kAovNone;
+    const FrameContext& single_fc = samples == 1 ? fc : aov_fc;
+    std::vector<ThreadCounters>& single_counters = samples == 1 ? im.counters : im.aov_counters;
+    im.counters.assign(size_t(raster_threads), ThreadCounters{});
+    im.aov_counters.assign(size_t(raster_threads), ThreadCounters{});
+    if (single_pass) {
+      im.pool.run(raster_threads, [&](int k) {
+        ThreadCounters& counters = single_counters[size_t(k)];
+        for_each_band(k, [&](const SetupTriangle& t, int row_begin, int row_end) {
+          auto visit = [&](int x, int y) { process_fragment(single_fc, t, x, y, counters); };
+          raster(t, row_begin, row_end, visit, kSubpixelHalf, kSubpixelHalf);
+        });
+      });
+    }
+    if (samples > 1) {
+      // Each sample position rasterized on its own, its bit or-ed into the
+      // band's coverage masks; then every covered pixel, left to right and
+      // top to bottom, gets process_pixel_msaa (and its mask back to 0).
+      if (im.masks.size() < size_t(raster_threads)) im.masks.resize(size_t(raster_threads));
+      const size_t band_pixels = size_t(kBandRows) * size_t(options.width);
+      im.pool.run(raster_threads, [&](int k) {
+        ThreadCounters& counters = im.counters[size_t(k)];
+        std::vector<uint16_t>& mask = im.masks[size_t(k)];
+        if (mask.size() != band_pixels) mask.assign(band_pixels, 0);
+        for_each_band(k, [&](const SetupTriangle& t, int row_begin, int row_end) {
+          const size_t w = size_t(options.width);
+          for (int s = 0; s < fc.samples; ++s) {
+            const uint16_t bit = uint16_t(1u << s);
+            auto visit = [&](int x, int y) { mask[size_t(y - row_begin) * w + size_t(x)] |= bit; };
+            raster(t, row_begin, row_end, visit, fc.sample_x[s], fc.sample_y[s]);
+          }
+          const int y0 = std::max(row_begin, t.min_y), y1 = std::min(row_end, t.max_y + 1);
+          for (int y = y0; y < y1; ++y) {
+            uint16_t* row = mask.data() + size_t(y - row_begin) * w;
+            for (int x = t.min_x; x <= t.max_x; ++x) {
+              if (row[x] == 0) continue;
+              process_pixel_msaa(fc, t, x, y, row[x], counters);
+              row[x] = 0;
+            }
+          }
+        });
+      });
+      im.pool.run(raster_threads, [&](int k) {
+        for (int b = k; b < bands; b += raster_threads)
+          resolve_rows(fb, b * kBandRows, std::min(options.height, b * kBandRows + kBandRows));
+      });
+    }
   }
+  uint64_t invocations = 0;
   for (const ThreadCounters& c : im.counters) {
     stats.fragments += c.fragments;
     stats.fragments_shaded += c.shaded;
+    invocations += c.invocations;
   }
+  // At 1x every shaded sample is one shader run; under MSAA they are counted.
+  if (options.shading != Shading::kNone) stats.shader_invocations = samples > 1 ? invocations : stats.fragments_shaded;
   if (options.shading == Shading::kDepth) write_depth_view(fb);
   return stats;
 }

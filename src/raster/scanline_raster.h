@@ -17,9 +17,11 @@
 namespace catmull::detail {
 
 // Calls visit(x, y) for every pixel of rows [row_begin, row_end) whose
-// sample the triangle covers, left to right, top to bottom.
+// sample the triangle covers, left to right, top to bottom. The sample lies
+// at (sx, sy) in 1/256 pixel from the pixel's top-left corner (raster_edge).
 template <class Visit>
-void raster_scanline(const SetupTriangle& t, int row_begin, int row_end, Visit&& visit) {
+void raster_scanline(const SetupTriangle& t, int row_begin, int row_end, Visit&& visit,
+                     int sx = kSubpixelHalf, int sy = kSubpixelHalf) {
   // Vertices top to bottom.
   int top = 0, mid = 1, bot = 2;
   if (t.y[mid] < t.y[top]) std::swap(mid, top);
@@ -36,8 +38,8 @@ void raster_scanline(const SetupTriangle& t, int row_begin, int row_end, Visit&&
 
   // Pixel rows whose sample y lies in [ya, yb), in 1/256 pixel.
   auto rows = [&](int64_t ya, int64_t yb) {
-    int first = int(ceil_div64(ya - kSubpixelHalf, kSubpixelScale));
-    int last = int(ceil_div64(yb - kSubpixelHalf, kSubpixelScale));  // exclusive
+    int first = int(ceil_div64(ya - sy, kSubpixelScale));
+    int last = int(ceil_div64(yb - sy, kSubpixelScale));  // exclusive
     first = std::max({first, row_begin, t.min_y});
     last = std::min({last, row_end, t.max_y + 1});
     return std::pair<int, int>(first, last);
@@ -51,14 +53,14 @@ void raster_scanline(const SetupTriangle& t, int row_begin, int row_end, Visit&&
     const Edge& right = long_edge.dy < 0 ? short_edge : long_edge;
     const auto [y0, y1] = rows(ya, yb);
     for (int y = y0; y < y1; ++y) {
-      const int64_t py = sample_fixed(y);
+      const int64_t py = int64_t(y) * kSubpixelScale + sy;
       // Left: E >= 0  <=>  px >= xa + ceil(-dx (py - ya) / -dy).
       const int64_t lx = left.xa + ceil_div64(-left.dx * (py - left.ya), -left.dy);
       // Right: E > 0  <=>  px < xa + ceil(dx (py - ya) / dy).
       const int64_t rx = right.xa + ceil_div64(right.dx * (py - right.ya), right.dy);
-      // Pixels whose centre i * 256 + 128 lies in [lx, rx).
-      const int x0 = int(std::max<int64_t>(t.min_x, ceil_div64(lx - kSubpixelHalf, kSubpixelScale)));
-      const int x1 = int(std::min<int64_t>(t.max_x + 1, ceil_div64(rx - kSubpixelHalf, kSubpixelScale)));
+      // Pixels whose sample i * 256 + sx lies in [lx, rx).
+      const int x0 = int(std::max<int64_t>(t.min_x, ceil_div64(lx - sx, kSubpixelScale)));
+      const int x1 = int(std::min<int64_t>(t.max_x + 1, ceil_div64(rx - sx, kSubpixelScale)));
       for (int x = x0; x < x1; ++x) visit(x, y);
     }
   };

@@ -94,7 +94,8 @@ SetupResult setup_geometry(const SnappedVertex s_in[3], const SetupParams& param
   const SnappedVertex& c = swapped ? s_in[1] : s_in[2];
   if (swapped) area2 = -area2;
 
-  // Bounding box of the samples (i + 1/2, j + 1/2) it may cover.
+  // Bounding box of the samples it may cover: pixel i's samples lie at
+  // i * 256 + [sample_lo, sample_hi] (i + 1/2 at 1x).
   const int64_t min_xf = std::min({a.x, b.x, c.x});
   const int64_t max_xf = std::max({a.x, b.x, c.x});
   const int64_t min_yf = std::min({a.y, b.y, c.y});
@@ -102,10 +103,11 @@ SetupResult setup_geometry(const SnappedVertex s_in[3], const SetupParams& param
   // Floor and ceiling division by 256 as arithmetic shifts (exact for
   // negative values too: >> rounds towards -infinity).
   static_assert(kSubpixelScale == 1 << kSubpixelBits);
-  const int64_t x_lo = std::max<int64_t>(0, -((kSubpixelHalf - min_xf) >> kSubpixelBits));
-  const int64_t x_hi = std::min<int64_t>(params.width - 1, (max_xf - kSubpixelHalf) >> kSubpixelBits);
-  const int64_t y_lo = std::max<int64_t>(0, -((kSubpixelHalf - min_yf) >> kSubpixelBits));
-  const int64_t y_hi = std::min<int64_t>(params.height - 1, (max_yf - kSubpixelHalf) >> kSubpixelBits);
+  const int64_t lo = params.sample_lo, hi = params.sample_hi;
+  const int64_t x_lo = std::max<int64_t>(0, -((hi - min_xf) >> kSubpixelBits));
+  const int64_t x_hi = std::min<int64_t>(params.width - 1, (max_xf - lo) >> kSubpixelBits);
+  const int64_t y_lo = std::max<int64_t>(0, -((hi - min_yf) >> kSubpixelBits));
+  const int64_t y_hi = std::min<int64_t>(params.height - 1, (max_yf - lo) >> kSubpixelBits);
   if (x_lo > x_hi || y_lo > y_hi) return SetupResult::kEmpty;
 
   out.x[0] = a.x, out.x[1] = b.x, out.x[2] = c.x;

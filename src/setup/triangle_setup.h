@@ -69,6 +69,12 @@ struct SetupParams {
   Interpolation interpolation = Interpolation::kPerspective;
   CullMode cull = CullMode::kNone;
   PolygonOffset offset;
+  // The samples' positions inside a pixel span [sample_lo, sample_hi] in
+  // 1/256 pixel from its top-left corner, on both axes: the centre (128)
+  // at 1x, the extremes of the MSAA pattern otherwise. The bounding box
+  // covers every pixel one of those samples may fall in.
+  int sample_lo = 128;
+  int sample_hi = 128;
   // Planes are set up for these varying slots only (bit k: slot k); the
   // others are left as they were. A frame evaluates only the slots it needs.
   uint32_t varying_mask = ~0u;

@@ -1,6 +1,7 @@
 #include "shading/shading.h"
 
 #include <algorithm>
+#include <array>
 
 namespace catmull::detail {
 
@@ -79,6 +80,15 @@ const uint8_t* srgb8_buckets() { return kSrgbEncoder.bucket; }
 float decode_srgb8(uint8_t encoded) {
   const float c = float(encoded) / 255.0f;
   return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+const float* srgb8_decode_table() {
+  static const auto table = [] {
+    std::array<float, 256> t{};
+    for (int i = 0; i < 256; ++i) t[size_t(i)] = decode_srgb8(uint8_t(i));
+    return t;
+  }();
+  return table.data();
 }
 
 void shade_fragment(Shading mode, const float* var, const glm::vec4& base, bool back_facing,

@@ -60,6 +60,8 @@ const float* srgb8_thresholds();
 const uint8_t* srgb8_buckets();
 // 8-bit sRGB to linear.
 float decode_srgb8(uint8_t encoded);
+// decode_srgb8 of every byte: 256 floats (the resolve and blending read it).
+const float* srgb8_decode_table();
 // Clamped [0, 1] to 8 bits without encoding (alpha, normal and depth views).
 inline uint8_t encode_unorm8(float v) {
   v = v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f;  // NaN -> 0

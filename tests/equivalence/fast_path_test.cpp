@@ -43,9 +43,9 @@ namespace {
 using test::SoupKind;
 
 // A new RenderStats field or Framebuffer buffer must be compared below.
-static_assert(sizeof(RenderStats) == 8 * sizeof(uint64_t),
+static_assert(sizeof(RenderStats) == 11 * sizeof(uint64_t),
               "RenderStats changed: compare the new field in stats_differences()");
-static_assert(sizeof(Framebuffer) <= 3 * sizeof(int) + alignof(std::vector<float>) + 7 * sizeof(std::vector<float>),
+static_assert(sizeof(Framebuffer) <= 4 * sizeof(int) + alignof(std::vector<float>) + 9 * sizeof(std::vector<float>),
               "Framebuffer changed: compare the new buffer in differences()");
 
 constexpr int kThreadCounts[] = {1, 2, 3};
@@ -125,6 +125,9 @@ void stats_differences(const RenderStats& want, const RenderStats& got, std::vec
   field("triangles_rasterized", want.triangles_rasterized, got.triangles_rasterized);
   field("fragments", want.fragments, got.fragments);
   field("fragments_shaded", want.fragments_shaded, got.fragments_shaded);
+  field("shader_invocations", want.shader_invocations, got.shader_invocations);
+  field("oit_fragments", want.oit_fragments, got.oit_fragments);
+  field("oit_overflow", want.oit_overflow, got.oit_overflow);
 }
 
 // Every way `got` differs from `want`, one line each; empty when identical.
@@ -145,6 +148,10 @@ std::vector<std::string> differences(const Framebuffer& want, const Framebuffer&
   diff_buffer("bary", want.bary, got.bary, w, 2, out);
   diff_buffer("normal", want.normal, got.normal, w, 3, out);
   diff_buffer("overdraw", want.overdraw, got.overdraw, w, 1, out);
+  if (want.samples != got.samples)
+    out.push_back("samples " + std::to_string(got.samples) + ", reference " + std::to_string(want.samples));
+  diff_buffer("sample_color", want.sample_color, got.sample_color, w * want.samples, 4, out);
+  diff_buffer("sample_zbuffer", want.sample_zbuffer, got.sample_zbuffer, w * want.samples, 1, out);
   return out;
 }
 
@@ -166,6 +173,9 @@ void poison_like(const Framebuffer& ref, Framebuffer& fb) {
   fill(fb.bary, ref.bary);
   fill(fb.normal, ref.normal);
   fill(fb.overdraw, ref.overdraw);
+  fb.samples = ref.samples;
+  fill(fb.sample_color, ref.sample_color);
+  fill(fb.sample_zbuffer, ref.sample_zbuffer);
 }
 
 struct Reference {

@@ -1,0 +1,164 @@
+// Multisampling (conventions.md, "MSAA"): what happens to one pixel that a
+// triangle covers at some of its samples. Coverage and depth are tested per
+// sample; the shader runs once per pixel per triangle (MSAA), at the pixel
+// centre when the triangle covers it and at the centroid of the covered
+// samples otherwise, so that no attribute is extrapolated; or once per
+// sample that passed (SSAA). The samples live in Framebuffer::sample_color
+// and sample_zbuffer; resolve_rows averages them in linear light.
+//
+// Both paths call process_pixel_msaa with the same coverage mask: the
+// reference path builds it by running its rasterizer once per sample
+// position, the fast path from its block edge functions. Same function,
+// same arithmetic, same buffers.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+
+#include "pipeline/fragment.h"
+#include "raster/edge_function.h"
+
+namespace catmull::detail {
+
+// Sample s of pixel (x, y), as an offset from snapped vertex 0 in pixels
+// (exact: a multiple of 1/256).
+inline float sample_offset_x(const FrameContext& fc, const SetupTriangle& t, int x, int s) {
+  return float(int64_t(x) * kSubpixelScale + fc.sample_x[s] - t.x[0]) * (1.0f / kSubpixelScale);
+}
+inline float sample_offset_y(const FrameContext& fc, const SetupTriangle& t, int y, int s) {
+  return float(int64_t(y) * kSubpixelScale + fc.sample_y[s] - t.y[0]) * (1.0f / kSubpixelScale);
+}
+
+// True when the triangle covers point (px, py) (1/256 pixel) under the
+// top-left rule.
+inline bool covers_point(const SetupTriangle& t, int64_t px, int64_t py) {
+  for (int k = 0; k < 3; ++k) {
+    const Edge e = triangle_edge(t, k);
+    if (e.eval(px, py) + (e.top_left() ? 0 : -1) < 0) return false;
+  }
+  return true;
+}
+
+// The samples of pixel (x, y) that the triangle covers, bit s for sample s:
+// the definition that every MSAA rasterizer reproduces.
+inline uint32_t pixel_coverage(const FrameContext& fc, const SetupTriangle& t, int x, int y) {
+  uint32_t m = 0;
+  for (int s = 0; s < fc.samples; ++s) {
+    if (covers_point(t, int64_t(x) * kSubpixelScale + fc.sample_x[s], int64_t(y) * kSubpixelScale + fc.sample_y[s]))
+      m |= 1u << s;
+  }
+  return m;
+}
+
+// Where the shader runs for coverage `cover` of pixel (x, y): the pixel
+// centre when the triangle covers it, else the centroid of the covered
+// samples (inside the triangle, which is convex), as offsets from vertex 0.
+inline void msaa_shading_point(const FrameContext& fc, const SetupTriangle& t, int x, int y, uint32_t cover,
+                               float& dx, float& dy) {
+  if (covers_point(t, sample_fixed(x), sample_fixed(y))) {
+    dx = offset_x(t, x);
+    dy = offset_y(t, y);
+    return;
+  }
+  int64_t sx = 0, sy = 0, k = 0;
+  for (uint32_t m = cover; m; m &= m - 1, ++k) {
+    const int s = __builtin_ctz(m);
+    sx += int64_t(x) * kSubpixelScale + fc.sample_x[s] - t.x[0];
+    sy += int64_t(y) * kSubpixelScale + fc.sample_y[s] - t.y[0];
+  }
+  dx = float(double(sx) / double(k * kSubpixelScale));
+  dy = float(double(sy) / double(k * kSubpixelScale));
+}
+
+// Alpha to coverage for a MASK material under MSAA: the alpha test's edge
+// is sharpened to about one pixel (alpha - cutoff over its change per
+// pixel, from the alpha at the pixel centres right of and below the
+// shading point), then the first round(a * samples) samples are kept.
+inline uint32_t alpha_to_coverage(const FrameContext& fc, const SetupTriangle& t, int x, int y, float dx,
+                                  float dy, float alpha) {
+  const MaterialBinding& mat = fc.materials[t.mesh];
+  auto alpha_at = [&](int px, int py) {
+    float var[kNumVaryings];
+    const float ox = dx + float(px - x), oy = dy + float(py - y);
+    interpolate_varyings(fc, t, ox, oy, var);
+    UvFrame uv;
+    return base_color_at(fc, t, px, py, var, uv).a;
+  };
+  const float ax = alpha_at(x + 1, y), ay = alpha_at(x, y + 1);
+  const float width = std::fabs(ax - alpha) + std::fabs(ay - alpha);
+  float a = (alpha - mat.material->alpha_cutoff) / std::max(width, 1.0f / 256.0f) + 0.5f;
+  a = a > 0.0f ? (a < 1.0f ? a : 1.0f) : 0.0f;  // NaN -> 0
+  const int keep = int(a * float(fc.samples) + 0.5f);
+  return keep >= 32 ? ~0u : (1u << keep) - 1u;
+}
+
+// One pixel of one triangle under MSAA or SSAA: `cover` holds the samples
+// the triangle covers (non-zero). Depth test per sample against
+// sample_zbuffer, shading, z and colour writes per sample that passed.
+inline void process_pixel_msaa(const FrameContext& fc, const SetupTriangle& t, int x, int y, uint32_t cover,
+                               ThreadCounters& counters) {
+  Framebuffer& fb = *fc.fb;
+  const int n = fc.samples;
+  const size_t p = size_t(y) * size_t(fb.width) + size_t(x);
+  float* zs = fb.sample_zbuffer.data() + p * size_t(n);
+  uint8_t* cs = fb.sample_color.data() + 4 * p * size_t(n);
+  counters.fragments += uint64_t(__builtin_popcount(cover));
+  float z[kMaxSamples];
+  uint32_t pass = 0;
+  for (uint32_t m = cover; m; m &= m - 1) {
+    const int s = __builtin_ctz(m);
+    z[s] = sample_depth(t, sample_offset_x(fc, t, x, s), sample_offset_y(fc, t, y, s));
+    if (depth_passes(fc.depth_func, z[s], zs[s])) pass |= 1u << s;
+  }
+  if (pass == 0) return;
+  const MaterialBinding& mat = fc.materials[t.mesh];
+  const bool shade = fc.options->shading != Shading::kNone;
+  const bool write = fc.options->depth_write;
+  float var[kNumVaryings];
+  UvFrame uv;
+  if (fc.sample_shading) {
+    // SSAA: every passing sample is its own fragment, as at 1x.
+    for (uint32_t m = pass; m; m &= m - 1) {
+      const int s = __builtin_ctz(m);
+      interpolate_varyings(fc, t, sample_offset_x(fc, t, x, s), sample_offset_y(fc, t, y, s), var);
+      const glm::vec4 base = base_color_at(fc, t, x, y, var, uv);
+      if (mat.alpha_mask && !(base.a >= mat.material->alpha_cutoff)) continue;
+      if (write) zs[s] = z[s];
+      ++counters.shaded;
+      if (!shade) continue;
+      ++counters.invocations;
+      shade_color(fc, t, var, base, uv, cs + 4 * s);
+    }
+    return;
+  }
+  float dx, dy;
+  msaa_shading_point(fc, t, x, y, cover, dx, dy);
+  interpolate_varyings(fc, t, dx, dy, var);
+  const glm::vec4 base = base_color_at(fc, t, x, y, var, uv);
+  if (mat.alpha_mask) {
+    pass &= alpha_to_coverage(fc, t, x, y, dx, dy, base.a);
+    if (pass == 0) return;
+  }
+  uint8_t rgba[4] = {0, 0, 0, 0};
+  if (shade) {
+    ++counters.invocations;
+    shade_color(fc, t, var, base, uv, rgba);
+  }
+  counters.shaded += uint64_t(__builtin_popcount(pass));
+  for (uint32_t m = pass; m; m &= m - 1) {
+    const int s = __builtin_ctz(m);
+    if (write) zs[s] = z[s];
+    if (shade) std::memcpy(cs + 4 * s, rgba, 4);
+  }
+}
+
+// The box-filter resolve of rows [row_begin, row_end) into Framebuffer::color:
+// each channel's samples decoded to linear light (alpha is linear already),
+// averaged, encoded again. A pixel whose samples are all equal keeps their
+// value exactly.
+void resolve_rows(Framebuffer& fb, int row_begin, int row_end);
+
+// Sets fc's sample fields for `samples` per pixel (1: the centre).
+void set_sample_pattern(FrameContext& fc, int samples, bool sample_shading);
+
+}  // namespace catmull::detail
