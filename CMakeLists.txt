@@ -55,6 +55,7 @@ add_library(catmull
   src/pipeline/front_end.cpp
   src/pipeline/tiled_path.cpp
   src/pipeline/msaa.cpp
+  src/pipeline/transparency.cpp
   src/raster/block_kernels.cpp
   src/threading/pool.cpp
   src/texture/texture.cpp

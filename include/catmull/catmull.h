@@ -1,6 +1,7 @@
 // catmull/catmull.h: everything in the public API.
 #pragma once
 
+#include "catmull/blend.h"
 #include "catmull/builtin_scene.h"
 #include "catmull/camera.h"
 #include "catmull/framebuffer.h"
@@ -9,5 +10,6 @@
 #include "catmull/output.h"
 #include "catmull/renderer.h"
 #include "catmull/result.h"
+#include "catmull/sample_pattern.h"
 #include "catmull/scene.h"
 #include "catmull/texture.h"

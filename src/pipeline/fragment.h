@@ -14,6 +14,7 @@
 #include "depth/depth_test.h"
 #include "raster/edge_function.h"
 #include "setup/triangle_setup.h"
+#include "shading/blend.h"
 #include "shading/material.h"
 #include "shading/shading.h"
 
@@ -148,6 +149,18 @@ inline void fragment_after_depth(const FrameContext& fc, const SetupTriangle& t,
   const MaterialBinding& mat = fc.materials[t.mesh];
   UvFrame uv;
   const glm::vec4 base = base_color_at(fc, t, x, y, var, uv);
+  if (mat.transparent) {
+    // Transparency::kUnsorted: blended where it is drawn; a transparent
+    // surface writes no depth and no AOV.
+    ++counters.shaded;
+    if (fc.options->shading == Shading::kNone) return;
+    uint8_t rgba[4];
+    shade_color(fc, t, var, base, uv, rgba);
+    float src[3];
+    blend_source(rgba, src);
+    blend_rgba8(fb.color.data() + 4 * p, src, base.a, mat.blend);
+    return;
+  }
   // Alpha cutoff before anything is written: a discarded fragment leaves the
   // z-buffer as it was.
   if (mat.alpha_mask && !(base.a >= mat.material->alpha_cutoff)) return;

@@ -102,6 +102,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
   const bool face_n_always = o.shading == Shading::kFlat || o.shading == Shading::kGouraud;
 
   chunk.triangles.clear();
+  chunk.transparent.clear();
   chunk.stats = RenderStats{};
   RenderStats& stats = chunk.stats;
   stats.triangles_in = last - first;
@@ -112,6 +113,10 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
     while (g >= triangle_base_[m + 1]) ++m;
     const Mesh& mesh = scene.meshes[m];
     const SetupParams& sp = mesh_params_[m];
+    // Where the mesh's set-up triangles go: transparent ones after the opaque.
+    std::vector<SetupTriangle>& out =
+        f.fc->materials[m].transparent && o.transparency != Transparency::kUnsorted ? chunk.transparent
+                                                                                     : chunk.triangles;
     const uint64_t vb = vertex_base_[m];
     const uint64_t t = g - triangle_base_[m];
     const uint32_t* idx = &mesh.indices[3 * t];
@@ -206,7 +211,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
     const uint32_t id = uint32_t(g);
 
     if (inside) {
-      SetupTriangle& st = chunk.triangles.emplace_back(geo);
+      SetupTriangle& st = out.emplace_back(geo);
       const ClipVertex* v[3] = {&cv[0], &cv[1], &cv[2]};
       setup_planes(s, v, swapped, sp, st);
       st.id = id;
@@ -236,10 +241,10 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
       st.id = id;
       st.mesh = uint32_t(m);
       st.flat_color = flat_color;
-      chunk.triangles.push_back(st);
+      out.push_back(st);
     }
   }
-  stats.triangles_rasterized = chunk.triangles.size();
+  stats.triangles_rasterized = chunk.triangles.size() + chunk.transparent.size();
 }
 
 }  // namespace catmull::detail

@@ -38,6 +38,10 @@ static_assert(kMaxImageSide < (1 << 15));
 
 struct FrontEndChunk {
   std::vector<SetupTriangle> triangles;  // capacity kept across frames
+  // Triangles of transparent meshes under Transparency::kOit and kSorted,
+  // in order: drawn after every opaque one by TransparentPass. (Under
+  // kUnsorted they stay in `triangles`, blended where they are drawn.)
+  std::vector<SetupTriangle> transparent;
   RenderStats stats;                     // the triangle counters of this chunk
   // Fast path: bin b holds bin_items[bin_start[b] .. bin_start[b + 1]), the
   // records of the triangles whose bounding box touches tile b, in order.

@@ -17,12 +17,14 @@ void set_sample_pattern(FrameContext& fc, int samples, bool sample_shading) {
   }
 }
 
-void resolve_rows(Framebuffer& fb, int row_begin, int row_end) {
+void resolve_rows(Framebuffer& fb, int row_begin, int row_end) { resolve_rect(fb, 0, fb.width, row_begin, row_end); }
+
+void resolve_rect(Framebuffer& fb, int x0, int x1, int y0, int y1) {
   const int n = fb.samples;
   const float* decode = srgb8_decode_table();
   const float inv_n = 1.0f / float(n);
-  for (int y = row_begin; y < row_end; ++y) {
-    for (int x = 0; x < fb.width; ++x) {
+  for (int y = y0; y < y1; ++y) {
+    for (int x = x0; x < x1; ++x) {
       const size_t p = size_t(y) * size_t(fb.width) + size_t(x);
       const uint8_t* cs = fb.sample_color.data() + 4 * p * size_t(n);
       uint8_t* out = fb.color.data() + 4 * p;

@@ -12,6 +12,7 @@
 // same arithmetic, same buffers.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 
@@ -123,11 +124,19 @@ inline void process_pixel_msaa(const FrameContext& fc, const SetupTriangle& t, i
       interpolate_varyings(fc, t, sample_offset_x(fc, t, x, s), sample_offset_y(fc, t, y, s), var);
       const glm::vec4 base = base_color_at(fc, t, x, y, var, uv);
       if (mat.alpha_mask && !(base.a >= mat.material->alpha_cutoff)) continue;
-      if (write) zs[s] = z[s];
+      if (write && !mat.transparent) zs[s] = z[s];
       ++counters.shaded;
       if (!shade) continue;
       ++counters.invocations;
-      shade_color(fc, t, var, base, uv, cs + 4 * s);
+      if (mat.transparent) {
+        uint8_t rgba[4];
+        shade_color(fc, t, var, base, uv, rgba);
+        float src[3];
+        blend_source(rgba, src);
+        blend_rgba8(cs + 4 * s, src, base.a, mat.blend);
+      } else {
+        shade_color(fc, t, var, base, uv, cs + 4 * s);
+      }
     }
     return;
   }
@@ -145,10 +154,45 @@ inline void process_pixel_msaa(const FrameContext& fc, const SetupTriangle& t, i
     shade_color(fc, t, var, base, uv, rgba);
   }
   counters.shaded += uint64_t(__builtin_popcount(pass));
+  if (mat.transparent) {
+    // Blended into every sample that passed; no depth write.
+    if (!shade) return;
+    float src[3];
+    blend_source(rgba, src);
+    for (uint32_t m = pass; m; m &= m - 1) blend_rgba8(cs + 4 * __builtin_ctz(m), src, base.a, mat.blend);
+    return;
+  }
   for (uint32_t m = pass; m; m &= m - 1) {
     const int s = __builtin_ctz(m);
     if (write) zs[s] = z[s];
     if (shade) std::memcpy(cs + 4 * s, rgba, 4);
+  }
+}
+
+// The reference path's MSAA coverage of one triangle over band rows
+// [row_begin, row_end): each sample position rasterized on its own by
+// raster(t, row_begin, row_end, visit, sx, sy) (raster_edge or
+// raster_scanline), its bit or-ed into `mask` (one uint16_t per pixel of
+// the band, all zero on entry and on return); then fn(x, y, cover) for
+// every covered pixel, left to right, top to bottom.
+template <class Raster, class Fn>
+void for_each_covered_pixel(const FrameContext& fc, const SetupTriangle& t, int row_begin, int row_end,
+                            uint16_t* mask, Raster&& raster, Fn&& fn) {
+  const size_t w = size_t(fc.fb->width);
+  for (int s = 0; s < fc.samples; ++s) {
+    const uint16_t bit = uint16_t(1u << s);
+    auto visit = [&](int x, int y) { mask[size_t(y - row_begin) * w + size_t(x)] |= bit; };
+    raster(t, row_begin, row_end, visit, fc.sample_x[s], fc.sample_y[s]);
+  }
+  const int y0 = std::max(row_begin, t.min_y), y1 = std::min(row_end, t.max_y + 1);
+  for (int y = y0; y < y1; ++y) {
+    uint16_t* row = mask + size_t(y - row_begin) * w;
+    for (int x = t.min_x; x <= t.max_x; ++x) {
+      if (row[x] == 0) continue;
+      const uint32_t cover = row[x];
+      row[x] = 0;
+      fn(x, y, cover);
+    }
   }
 }
 
@@ -157,6 +201,11 @@ inline void process_pixel_msaa(const FrameContext& fc, const SetupTriangle& t, i
 // averaged, encoded again. A pixel whose samples are all equal keeps their
 // value exactly.
 void resolve_rows(Framebuffer& fb, int row_begin, int row_end);
+
+// The same resolve for the pixels x in [x0, x1) of rows [y0, y1) (the fast
+// path resolves each tile on its own thread); resolve_rows is resolve_rect
+// over whole rows.
+void resolve_rect(Framebuffer& fb, int x0, int x1, int y0, int y1);
 
 // Sets fc's sample fields for `samples` per pixel (1: the centre).
 void set_sample_pattern(FrameContext& fc, int samples, bool sample_shading);

@@ -18,6 +18,7 @@
 #include "pipeline/front_end.h"
 #include "pipeline/msaa.h"
 #include "pipeline/tiled_path.h"
+#include "pipeline/transparency.h"
 #include "raster/edge_raster.h"
 #include "raster/scanline_raster.h"
 #include "setup/triangle_setup.h"
@@ -103,6 +104,7 @@ constexpr int kBandRows = 16;
 struct Renderer::Impl {
   FrontEnd front_end;
   TiledPath tiled;
+  TransparentPass transparent;
   std::vector<ThreadCounters> counters;
   std::vector<ThreadCounters> aov_counters;      // the single-sample AOV pass under MSAA (not reported)
   std::vector<std::vector<uint16_t>> masks;      // reference MSAA: per thread, a band's coverage masks
@@ -177,8 +179,7 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   // The depth view needs eye depth and coverage.
   if (options.shading == Shading::kDepth) aovs |= kAovDepth | kAovId;
   const int samples = options.samples();
-  const bool fast = options.path == RenderPath::kFast && options.rasterizer != Rasterizer::kScanline &&
-                    samples == 1;
+  const bool fast = options.path == RenderPath::kFast && options.rasterizer != Rasterizer::kScanline;
   // The fast path clears each tile on the thread that renders it.
   prepare_framebuffer(fb, options.width, options.height, aovs, options.background,
                       depth_clear_value(reversed_depth), !fast, samples);
@@ -269,6 +270,15 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   stats = im.front_end.stats();
   std::vector<FrontEndChunk>& chunks = im.front_end.chunks();
 
+  // Under MSAA the AOVs come from a single-sample pass at pixel centres
+  // (conventions.md) with the colour shader off: this context.
+  RenderOptions& aov_options = im.aov_options;  // assigned into kept capacity: no allocation
+  aov_options = options;
+  aov_options.shading = Shading::kNone;
+  FrameContext aov_fc = fc;
+  aov_fc.options = &aov_options;
+  set_sample_pattern(aov_fc, 1, false);
+
   const bool scanline = options.rasterizer == Rasterizer::kScanline;
   if (fast) {
     // ---- fast path: bins, tiles dealt to threads -----------------------------
@@ -276,7 +286,20 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
     const int raster_threads = std::max(1, std::min(threads, tiles));
     im.counters.assign(size_t(raster_threads), ThreadCounters{});
     im.tiled.bin(chunks, options.width, options.height, threads, im.pool);
-    im.tiled.raster(fc, chunks, raster_threads, im.pool, im.counters);
+    if (samples == 1) {
+      im.tiled.raster(fc, chunks, raster_threads, im.pool, im.counters);
+    } else {
+      // As on the reference path: the AOVs from a single-sample pass at the
+      // pixel centres with the colour shader off (when an AOV is asked),
+      // then the MSAA colour pass, whose counters are the reported ones.
+      const bool aov_pass = aovs != kAovNone;
+      if (aov_pass) {
+        im.aov_counters.assign(size_t(raster_threads), ThreadCounters{});
+        im.tiled.raster(aov_fc, chunks, raster_threads, im.pool, im.aov_counters);
+      }
+      // The resolve runs after the transparent pass, below.
+      im.tiled.raster_msaa(fc, chunks, raster_threads, im.pool, im.counters, !aov_pass);
+    }
   } else {
     // ---- reference path: rows dealt to threads in bands ----------------------
     const int bands = (options.height + kBandRows - 1) / kBandRows;
@@ -301,14 +324,7 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
         raster_edge(t, row_begin, row_end, visit, sx, sy);
       }
     };
-    // Single-sample: the colour and every AOV. Under MSAA: the AOVs only,
-    // from pixel centres (conventions.md), with the colour shader off.
-    RenderOptions& aov_options = im.aov_options;  // assigned into kept capacity: no allocation
-    aov_options = options;
-    aov_options.shading = Shading::kNone;
-    FrameContext aov_fc = fc;
-    aov_fc.options = &aov_options;
-    set_sample_pattern(aov_fc, 1, false);
+    // Single-sample: the colour and every AOV. Under MSAA: the AOVs only.
     const bool single_pass = samples == 1 || aovs != kAovNone;
     const FrameContext& single_fc = samples == 1 ? fc : aov_fc;
     std::vector<ThreadCounters>& single_counters = samples == 1 ? im.counters : im.aov_counters;
@@ -334,26 +350,9 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
         std::vector<uint16_t>& mask = im.masks[size_t(k)];
         if (mask.size() != band_pixels) mask.assign(band_pixels, 0);
         for_each_band(k, [&](const SetupTriangle& t, int row_begin, int row_end) {
-          const size_t w = size_t(options.width);
-          for (int s = 0; s < fc.samples; ++s) {
-            const uint16_t bit = uint16_t(1u << s);
-            auto visit = [&](int x, int y) { mask[size_t(y - row_begin) * w + size_t(x)] |= bit; };
-            raster(t, row_begin, row_end, visit, fc.sample_x[s], fc.sample_y[s]);
-          }
-          const int y0 = std::max(row_begin, t.min_y), y1 = std::min(row_end, t.max_y + 1);
-          for (int y = y0; y < y1; ++y) {
-            uint16_t* row = mask.data() + size_t(y - row_begin) * w;
-            for (int x = t.min_x; x <= t.max_x; ++x) {
-              if (row[x] == 0) continue;
-              process_pixel_msaa(fc, t, x, y, row[x], counters);
-              row[x] = 0;
-            }
-          }
+          for_each_covered_pixel(fc, t, row_begin, row_end, mask.data(), raster,
+                                 [&](int x, int y, uint32_t cover) { process_pixel_msaa(fc, t, x, y, cover, counters); });
         });
-      });
-      im.pool.run(raster_threads, [&](int k) {
-        for (int b = k; b < bands; b += raster_threads)
-          resolve_rows(fb, b * kBandRows, std::min(options.height, b * kBandRows + kBandRows));
       });
     }
   }
@@ -365,6 +364,26 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   }
   // At 1x every shaded sample is one shader run; under MSAA they are counted.
   if (options.shading != Shading::kNone) stats.shader_invocations = samples > 1 ? invocations : stats.fragments_shaded;
+
+  // ---- transparent surfaces, over the opaque colour and depth -----------------
+  if (TransparentPass::needed(chunks)) {
+    TransparentFrame tf;
+    tf.scene = &scene;
+    tf.fc = &fc;
+    tf.eye_from_world = eye_from_world;
+    tf.ndc = options.ndc;
+    tf.reversed_depth = reversed_depth;
+    tf.scanline = scanline;
+    im.transparent.run(tf, chunks, threads, im.pool, stats);
+  }
+  if (samples > 1) {
+    const int bands = (options.height + kBandRows - 1) / kBandRows;
+    const int resolve_threads = std::max(1, std::min(threads, bands));
+    im.pool.run(resolve_threads, [&](int k) {
+      for (int b = k; b < bands; b += resolve_threads)
+        resolve_rows(fb, b * kBandRows, std::min(options.height, b * kBandRows + kBandRows));
+    });
+  }
   if (options.shading == Shading::kDepth) write_depth_view(fb);
   return stats;
 }

@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "catmull/limits.h"
+#include "pipeline/msaa.h"
 #include "raster/block_kernels.h"
 #include "raster/edge_function.h"
 #include "shading/shade_batch.h"
@@ -122,6 +123,10 @@ struct TiledPath::TileState {
       dvdy[kBlockPixels];
   float r[kBlockPixels], g[kBlockPixels], b[kBlockPixels], a[kBlockPixels];
   uint32_t rgba[kBlockPixels];
+  // MSAA batch shading: where each shading point's colour goes (its pixel's
+  // first sample and the samples that passed; SSAA: the sample itself).
+  uint8_t* target[kBlockPixels];
+  uint32_t target_samples[kBlockPixels];
 };
 
 TiledPath::TiledPath() = default;
@@ -277,10 +282,14 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
       const int by_hi = (std::min<int>(t.max_y, ty0 + th - 1) - ty0) / kBlockSize;
       // Batch shading: the built-in shaders of untextured materials, or no
       // colour at all; textures, alpha cutoff and PBR go sample by sample.
-      const bool batch = !mat.alpha_mask && (!shade || (can_shade_batch(o.shading) && !mat.base_color));
+      // (Transparent triangles here are Transparency::kUnsorted's: blended
+      // sample by sample in fragment_after_depth.)
+      const bool batch = !mat.alpha_mask && !mat.transparent &&
+                         (!shade || (can_shade_batch(o.shading) && !mat.base_color));
       // A base-colour texture under a built-in shader: uv and derivatives
       // per sample (uv_frame), then the batch sampler and the batch shader.
-      const bool textured = shade && !mat.alpha_mask && can_shade_batch(o.shading) && bool(mat.base_color) &&
+      const bool textured = shade && !mat.alpha_mask && !mat.transparent && can_shade_batch(o.shading) &&
+                            bool(mat.base_color) &&
                             mat.needs_uv_derivatives;
       const bool kernel_writes = o.depth_write && (batch || textured);
 
@@ -454,6 +463,265 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
     const int by = y / kBlockSize, r = y % kBlockSize;
     for (int x = 0; x < tw; ++x)
       row[x] = ts.z[size_t(by * kTileBlocks + x / kBlockSize) * kBlockPixels + size_t(r * kBlockSize + x % kBlockSize)];
+  }
+}
+
+// ---- MSAA / SSAA ---------------------------------------------------------------
+
+namespace {
+
+// One edge of a triangle under MSAA: E at the top-left corner of pixel
+// (i, j) is e00 + a * i + b * j (fill-rule bias included), and at sample s
+// of that pixel E + off[s] (off[s] = dx sy[s] - dy sx[s], exact).
+struct SampleEdge {
+  int64_t e00;
+  int64_t a, b;  // per pixel in x and y: -256 dy, +256 dx
+  int32_t dx, dy;
+  int64_t off_lo, off_hi;  // the smallest and largest off[s]
+  int64_t off[kMaxSamples];
+};
+
+SampleEdge sample_edge(const FrameContext& fc, const BinRecord& t, int k) {
+  const int k1 = k == 2 ? 0 : k + 1;
+  const Edge e{t.x[k], t.y[k], int64_t(t.x[k1]) - t.x[k], int64_t(t.y[k1]) - t.y[k]};
+  SampleEdge se;
+  se.e00 = e.eval(0, 0) + (e.top_left() ? 0 : -1);
+  se.a = -e.dy * kSubpixelScale;
+  se.b = e.dx * kSubpixelScale;
+  se.dx = int32_t(e.dx);
+  se.dy = int32_t(e.dy);
+  se.off_lo = INT64_MAX;
+  se.off_hi = INT64_MIN;
+  for (int s = 0; s < fc.samples; ++s) {
+    se.off[s] = e.dx * fc.sample_y[s] - e.dy * fc.sample_x[s];
+    se.off_lo = std::min(se.off_lo, se.off[s]);
+    se.off_hi = std::max(se.off_hi, se.off[s]);
+  }
+  return se;
+}
+
+// process_pixel_msaa for the pixels `any` of the 8x8 block at (x0, y0)
+// (cover[p]: pixel p's covered samples; zeroed on return) of a triangle
+// whose material the batch shader handles (no alpha cutoff, opaque, a
+// built-in shader): the same depth test per sample, shading point, counters
+// and writes, with the shader run over the block's shading points at once
+// (shade_batch, and sample_batch for a base-colour texture: the scalar
+// path's values bit for bit, as in raster_tile). Under Shading::kNone only
+// the depth test, the z writes and the counters remain.
+void msaa_block_batched(const FrameContext& fc, const SetupTriangle& t, const ShadeBatch& sb, int x0, int y0,
+                        uint64_t any, uint32_t* cover, TiledPath::TileState& ts, ThreadCounters& counters) {
+  Framebuffer& fb = *fc.fb;
+  const MaterialBinding& mat = fc.materials[t.mesh];
+  const int n = fc.samples;
+  const bool write = fc.options->depth_write;
+  const bool shade = fc.options->shading != Shading::kNone;
+  int points = 0;
+  auto flush = [&] {
+    if (points == 0) return;
+    if (sb.tex_r)
+      sample_batch(*mat.base_color.texture, mat.base_color.sampler, points, ts.u, ts.v, ts.dudx, ts.dvdx, ts.dudy,
+                   ts.dvdy, ts.r, ts.g, ts.b, ts.a);
+    shade_batch(sb, ts.dx, ts.dy, points, ts.rgba);
+    for (int i = 0; i < points; ++i)
+      for (uint32_t m = ts.target_samples[i]; m; m &= m - 1)
+        std::memcpy(ts.target[i] + 4 * __builtin_ctz(m), &ts.rgba[i], 4);
+    points = 0;
+  };
+  // A shading point at offset (dx, dy) of pixel (x, y), whose colour goes
+  // to samples `samples` of the pixel at `target`.
+  auto add = [&](int x, int y, float dx, float dy, uint8_t* target, uint32_t samples) {
+    ts.dx[points] = dx;
+    ts.dy[points] = dy;
+    ts.target[points] = target;
+    ts.target_samples[points] = samples;
+    if (sb.tex_r) {
+      // base_color_at's uv (interpolate_varyings: q * w per slot), then uv_frame.
+      const float w = 1.0f / t.inv_w.at(dx, dy);
+      float qu = t.var[kVarUv].at(dx, dy), qv = t.var[kVarUv + 1].at(dx, dy);
+      if (fc.perspective) qu *= w, qv *= w;
+      const UvFrame f = uv_frame(fc, t, x, y, glm::vec2(qu, qv));
+      ts.u[points] = f.uv.x;
+      ts.v[points] = f.uv.y;
+      ts.dudx[points] = f.dx.x;
+      ts.dvdx[points] = f.dx.y;
+      ts.dudy[points] = f.dy.x;
+      ts.dvdy[points] = f.dy.y;
+    }
+    if (++points == kBlockPixels) flush();
+  };
+  for (uint64_t m = any; m; m &= m - 1) {
+    const int p = std::countr_zero(m);
+    const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
+    const uint32_t covered = cover[p];
+    cover[p] = 0;
+    const size_t px = size_t(y) * size_t(fb.width) + size_t(x);
+    float* zs = fb.sample_zbuffer.data() + px * size_t(n);
+    uint8_t* cs = fb.sample_color.data() + 4 * px * size_t(n);
+    counters.fragments += uint64_t(bit_count(covered));
+    float z[kMaxSamples];
+    uint32_t pass = 0;
+    for (uint32_t c = covered; c; c &= c - 1) {
+      const int s = __builtin_ctz(c);
+      z[s] = sample_depth(t, sample_offset_x(fc, t, x, s), sample_offset_y(fc, t, y, s));
+      if (depth_passes(fc.depth_func, z[s], zs[s])) pass |= 1u << s;
+    }
+    if (pass == 0) continue;
+    if (write) {
+      for (uint32_t c = pass; c; c &= c - 1) zs[__builtin_ctz(c)] = z[__builtin_ctz(c)];
+    }
+    if (!shade) {
+      counters.shaded += uint64_t(bit_count(pass));
+    } else if (fc.sample_shading) {
+      for (uint32_t c = pass; c; c &= c - 1) {
+        const int s = __builtin_ctz(c);
+        ++counters.shaded;
+        ++counters.invocations;
+        add(x, y, sample_offset_x(fc, t, x, s), sample_offset_y(fc, t, y, s), cs + 4 * s, 1u);
+      }
+    } else {
+      float dx, dy;
+      msaa_shading_point(fc, t, x, y, covered, dx, dy);
+      ++counters.invocations;
+      counters.shaded += uint64_t(bit_count(pass));
+      add(x, y, dx, dy, cs, pass);
+    }
+  }
+  flush();
+}
+
+}  // namespace
+
+void TiledPath::raster_msaa(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int threads,
+                            ThreadPool& pool, std::vector<ThreadCounters>& counters, bool clear_zbuffer) {
+  while (int(states_.size()) < threads) states_.push_back(std::make_unique<TileState>());
+  next_tile_.store(0);
+  const int tiles = tiles_x_ * tiles_y_;
+  pool.run(threads, [&](int k) {
+    TileState& ts = *states_[size_t(k)];
+    for (int tile = next_tile_.fetch_add(1); tile < tiles; tile = next_tile_.fetch_add(1))
+      raster_msaa_tile(fc, chunks, tile, clear_zbuffer, ts, counters[size_t(k)]);
+  });
+}
+
+void TiledPath::raster_msaa_tile(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int tile,
+                                 bool clear_zbuffer, TileState& ts, ThreadCounters& counters) const {
+  Framebuffer& fb = *fc.fb;
+  const RenderOptions& o = *fc.options;
+  const int n = fc.samples;
+  const bool shade = o.shading != Shading::kNone;
+  const uint32_t all_samples = n >= 32 ? ~0u : (1u << n) - 1u;
+  const int tx0 = (tile % tiles_x_) * kTileSize;
+  const int ty0 = (tile / tiles_x_) * kTileSize;
+  const int tw = std::min(kTileSize, width_ - tx0);
+  const int th = std::min(kTileSize, height_ - ty0);
+
+  // Clear the tile's samples (prepare_framebuffer only sized them), and the
+  // single-sample z-buffer when no AOV pass did.
+  for (int y = ty0; y < ty0 + th; ++y) {
+    const size_t row = size_t(y) * size_t(width_) + size_t(tx0);
+    const size_t count = size_t(tw) * size_t(n);
+    std::fill_n(fb.sample_zbuffer.data() + row * size_t(n), count, fc.clear_depth);
+    uint8_t* c = fb.sample_color.data() + 4 * row * size_t(n);
+    for (size_t i = 0; i < count; ++i) std::memcpy(c + 4 * i, &fc.clear_color, 4);
+    if (clear_zbuffer) std::fill_n(fb.zbuffer.data() + row, tw, fc.clear_depth);
+  }
+
+  // Per block pixel, the samples the current triangle covers (0 between blocks).
+  uint32_t mask[kBlockPixels] = {};
+  for (const FrontEndChunk& ch : chunks) {
+    const BinRecord* it = ch.bin_items.data() + ch.bin_start[size_t(tile)];
+    const BinRecord* end = ch.bin_items.data() + ch.bin_start[size_t(tile) + 1];
+    for (; it != end; ++it) {
+      const BinRecord& t = *it;
+      const SetupTriangle& full = ch.triangles[t.index];
+      const MaterialBinding& mat = fc.materials[t.mesh];
+      const SampleEdge e[3] = {sample_edge(fc, t, 0), sample_edge(fc, t, 1), sample_edge(fc, t, 2)};
+      // Batch shading for what raster_tile batches (the built-in shaders of
+      // opaque materials without alpha cutoff, base-colour texture or not,
+      // or no colour at all); everything else goes pixel by pixel through
+      // process_pixel_msaa.
+      const bool batch = !mat.alpha_mask && !mat.transparent && (!shade || can_shade_batch(o.shading));
+      const bool textured = shade && batch && bool(mat.base_color);
+      ShadeBatch sb;
+      sb.tri = &full;
+      sb.mode = o.shading;
+      sb.perspective = fc.perspective;
+      sb.lighting = &fc.lighting;
+      if (textured) {
+        sb.tex_r = ts.r;
+        sb.tex_g = ts.g;
+        sb.tex_b = ts.b;
+        sb.tex_a = ts.a;
+      }
+      const int bx_lo = (std::max<int>(t.min_x, tx0) - tx0) / kBlockSize;
+      const int bx_hi = (std::min<int>(t.max_x, tx0 + tw - 1) - tx0) / kBlockSize;
+      const int by_lo = (std::max<int>(t.min_y, ty0) - ty0) / kBlockSize;
+      const int by_hi = (std::min<int>(t.max_y, ty0 + th - 1) - ty0) / kBlockSize;
+      for (int by = by_lo; by <= by_hi; ++by) {
+        const int y0 = ty0 + by * kBlockSize;
+        const int rows = std::min(kBlockSize, ty0 + th - y0);
+        for (int bx = bx_lo; bx <= bx_hi; ++bx) {
+          const int x0 = tx0 + bx * kBlockSize;
+          const uint64_t valid = valid_mask(std::min(kBlockSize, tx0 + tw - x0), rows);
+          // Over every sample of the block at once: an edge that rejects
+          // them all, or accepts them all (then it is left out below).
+          int64_t e0[3];
+          int partial[3];
+          int partial_count = 0;
+          bool outside = false;
+          for (int k = 0; k < 3; ++k) {
+            const SampleEdge& se = e[k];
+            e0[k] = se.e00 + se.a * x0 + se.b * y0;
+            if (edge_max(e0[k], se.a, se.b, kBlockSize - 1, kBlockSize - 1) + se.off_hi < 0) {
+              outside = true;
+              break;
+            }
+            if (edge_min(e0[k], se.a, se.b, kBlockSize - 1, kBlockSize - 1) + se.off_lo >= 0) continue;
+            partial[partial_count++] = k;
+          }
+          if (outside) continue;
+          uint64_t any = 0;
+          if (partial_count == 0) {
+            any = valid;
+            for (uint64_t m = valid; m; m &= m - 1) mask[std::countr_zero(m)] = all_samples;
+          } else {
+            // Sample by sample: the same accept and reject, then the SIMD
+            // coverage of the edges that cross the block at that sample,
+            // reduced to 32 bits as in raster_tile (BlockEdge).
+            for (int s = 0; s < n; ++s) {
+              BlockEdge crossing[3];
+              int crossing_count = 0;
+              bool out = false;
+              for (int i = 0; i < partial_count; ++i) {
+                const SampleEdge& se = e[partial[i]];
+                const int64_t es = e0[partial[i]] + se.off[s];  // at sample s of the block's pixel (0, 0)
+                if (edge_max(es, se.a, se.b, kBlockSize - 1, kBlockSize - 1) < 0) {
+                  out = true;
+                  break;
+                }
+                if (edge_min(es, se.a, se.b, kBlockSize - 1, kBlockSize - 1) >= 0) continue;
+                crossing[crossing_count++] = BlockEdge{se.dx, -se.dy, int32_t(es >> kSubpixelBits)};
+              }
+              if (out) continue;
+              uint64_t cover = valid;
+              if (crossing_count) cover &= block_coverage(crossing, crossing_count);
+              any |= cover;
+              const uint32_t bit = 1u << s;
+              for (uint64_t m = cover; m; m &= m - 1) mask[std::countr_zero(m)] |= bit;
+            }
+          }
+          if (batch) {
+            msaa_block_batched(fc, full, sb, x0, y0, any, mask, ts, counters);
+          } else {
+            for (uint64_t m = any; m; m &= m - 1) {
+              const int p = std::countr_zero(m);
+              process_pixel_msaa(fc, full, x0 + p % kBlockSize, y0 + p / kBlockSize, mask[p], counters);
+              mask[p] = 0;
+            }
+          }
+        }
+      }
+    }
   }
 }
 

@@ -33,11 +33,27 @@ class TiledPath {
   void raster(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int threads,
               ThreadPool& pool, std::vector<ThreadCounters>& counters);
 
+  // The MSAA / SSAA colour pass (fc.samples > 1), tiles dealt to threads as
+  // in raster(). Per tile: the tile's samples are cleared (and fb.zbuffer
+  // too with `clear_zbuffer`: no single-sample pass ran before); for each
+  // binned triangle in order, each 8x8 block of its bounding box gets every
+  // pixel's sample mask from the edge functions at the sample positions
+  // (whole-block accept and reject over all samples, else block_coverage
+  // once per sample position), and every covered pixel goes through
+  // process_pixel_msaa (or, for the materials raster() batch-shades, the
+  // same per-pixel steps with the shader run in SIMD over a block), which
+  // count into `counters`. The resolve into fb.color is left to the caller
+  // (resolve_rows / resolve_rect), after anything else drawn into the samples.
+  void raster_msaa(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int threads,
+                   ThreadPool& pool, std::vector<ThreadCounters>& counters, bool clear_zbuffer);
+
   struct TileState;
 
  private:
   void raster_tile(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int tile,
                    TileState& ts, ThreadCounters& counters) const;
+  void raster_msaa_tile(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int tile,
+                        bool clear_zbuffer, TileState& ts, ThreadCounters& counters) const;
 
   int width_ = 0, height_ = 0;
   int tiles_x_ = 0, tiles_y_ = 0;

@@ -32,7 +32,11 @@ MaterialBinding bind_material(const Mesh& mesh, const Scene& scene, const Render
   m.occlusion = bind(mat.occlusion_texture, scene, options);
   m.emissive = bind(mat.emissive_texture, scene, options);
   m.has_tangents = !mesh.tangents.empty();
-  m.alpha_mask = mat.alpha_mode == AlphaMode::kMask;
+  // --blend makes every mesh transparent (with its equation); otherwise
+  // glTF alphaMode BLEND does, with the material's.
+  m.transparent = options.blend.has_value() || mat.alpha_mode == AlphaMode::kBlend;
+  m.blend = options.blend.value_or(mat.blend);
+  m.alpha_mask = !m.transparent && mat.alpha_mode == AlphaMode::kMask;
   m.needs_uv_derivatives = m.base_color || m.metallic_roughness || m.normal || m.occlusion || m.emissive;
   return m;
 }

@@ -28,6 +28,8 @@ struct MaterialBinding {
   BoundTexture base_color, metallic_roughness, normal, occlusion, emissive;
   bool has_tangents = false;
   bool alpha_mask = false;     // AlphaMode::kMask: discard below alpha_cutoff
+  bool transparent = false;    // blended (AlphaMode::kBlend or RenderOptions::blend): no depth write, no AOVs
+  BlendMode blend = BlendMode::kAlpha;
   bool needs_uv_derivatives = false;
 };
 

@@ -1209,22 +1209,26 @@ TEST(FastPathTextures, PbrMaterialWithEveryTexture) {
 
 // alphaMode MASK: texels below the cutoff are discarded before the depth
 // write, so a wall drawn after the masked one shows through its holes.
+// A textured wall with holes where its alpha is below the cutoff (under
+// kMask), in front of an opaque wall drawn after it.
+Scene make_masked_walls(AlphaMode alpha_mode) {
+  Scene scene;
+  // Alpha 127 is below the 0.5 cutoff, 128 above.
+  scene.textures.push_back(make_random_texture(12, 12, 21, ColorSpace::kSrgb, {0, 255, 127, 128, 40, 255, 0}));
+  Mesh front = make_wall(-1.5f, 1.5f, -1.0f, 1.0f, 0.0f, 6, 2.0f);
+  front.material.alpha_mode = alpha_mode;
+  front.material.alpha_cutoff = 0.5f;
+  front.material.base_color_texture.texture = 0;
+  front.material.base_color_texture.sampler.filter = TextureFilter::kNearest;
+  Mesh back = make_wall(-3.0f, 3.0f, -2.0f, 2.0f, -1.0f, 2, 1.0f);
+  back.material.base_color = glm::vec4(0.2f, 0.8f, 0.3f, 1.0f);
+  scene.meshes.push_back(std::move(front));
+  scene.meshes.push_back(std::move(back));  // drawn after: needs the holes' depth untouched
+  return scene;
+}
+
 TEST(FastPathTextures, AlphaMaskDiscards) {
-  auto make = [](AlphaMode alpha_mode) {
-    Scene scene;
-    // Alpha 127 is below the 0.5 cutoff, 128 above.
-    scene.textures.push_back(make_random_texture(12, 12, 21, ColorSpace::kSrgb, {0, 255, 127, 128, 40, 255, 0}));
-    Mesh front = make_wall(-1.5f, 1.5f, -1.0f, 1.0f, 0.0f, 6, 2.0f);
-    front.material.alpha_mode = alpha_mode;
-    front.material.alpha_cutoff = 0.5f;
-    front.material.base_color_texture.texture = 0;
-    front.material.base_color_texture.sampler.filter = TextureFilter::kNearest;
-    Mesh back = make_wall(-3.0f, 3.0f, -2.0f, 2.0f, -1.0f, 2, 1.0f);
-    back.material.base_color = glm::vec4(0.2f, 0.8f, 0.3f, 1.0f);
-    scene.meshes.push_back(std::move(front));
-    scene.meshes.push_back(std::move(back));  // drawn after: needs the holes' depth untouched
-    return scene;
-  };
+  const auto make = make_masked_walls;
   const Scene masked = make(AlphaMode::kMask);
   const uint32_t front_tris = uint32_t(masked.meshes[0].triangle_count());
   const uint32_t all_tris = uint32_t(masked.triangle_count());
@@ -1522,6 +1526,218 @@ TEST(FastPathState, RendererAndFramebufferReusedAcrossFrames) {
     for (const std::string& line : d) all += "\n  " + line;
     EXPECT_TRUE(d.empty()) << "frame " << frame << " (" << f.w << "x" << f.h << ", target " << simd_target()
                            << ", threads " << f.threads << "):" << all;
+    ++frame;
+  }
+}
+
+// ---- MSAA and SSAA ---------------------------------------------------------------
+//
+// Under RenderOptions::msaa / ssaa the fast path runs its tiled raster for
+// the single-sample AOV pass, then builds each pixel's sample mask from its
+// block edge functions at every sample position and hands it to the
+// reference path's per-pixel code; sample_color, sample_zbuffer, the
+// resolved colour, the z-buffer, the AOVs and the counters must all match.
+
+struct SampleMode {
+  int samples;
+  bool ssaa;
+};
+constexpr SampleMode kSampleModes[] = {{2, false}, {4, false}, {8, false}, {16, false}, {4, true}};
+
+RenderOptions multisampled(int width, int height, SampleMode m, uint32_t aovs) {
+  RenderOptions o = sized(width, height, aovs);
+  (m.ssaa ? o.ssaa : o.msaa) = m.samples;
+  return o;
+}
+
+std::string mode_name(SampleMode m) { return (m.ssaa ? "ssaa " : "msaa ") + std::to_string(m.samples); }
+
+// Pixels whose samples do not all hold the same colour (edges: the case is
+// not vacuous).
+size_t mixed_pixels(const Framebuffer& fb) {
+  size_t count = 0;
+  const size_t n = size_t(fb.samples);
+  for (size_t p = 0; p < fb.pixel_count(); ++p) {
+    const uint8_t* c = fb.sample_color.data() + 4 * p * n;
+    for (size_t s = 1; s < n; ++s) {
+      if (std::memcmp(c, c + 4 * s, 4) != 0) {
+        ++count;
+        break;
+      }
+    }
+  }
+  return count;
+}
+
+// The checks of every multisampled case: the reference is what was asked
+// for, and exercises edges.
+void expect_multisampled(const Reference& ref, SampleMode m, const std::string& label) {
+  EXPECT_EQ(ref.fb.samples, m.samples) << label;
+  EXPECT_EQ(ref.fb.sample_color.size(), 4 * ref.fb.pixel_count() * size_t(m.samples)) << label;
+  EXPECT_GT(mixed_pixels(ref.fb), size_t(10)) << label;
+  if (m.ssaa) {
+    EXPECT_EQ(ref.stats.shader_invocations, ref.stats.fragments_shaded) << label;
+  } else {
+    EXPECT_LE(ref.stats.shader_invocations, ref.stats.fragments_shaded) << label;
+    EXPECT_GT(ref.stats.shader_invocations, 0u) << label;
+  }
+}
+
+// Soups of tiny, small, large and sliver triangles at sizes off the 8 and
+// 64 grids, every sample count, with and without AOVs, both depth modes.
+TEST(FastPathMsaa, SoupsEverySampleCount) {
+  struct Case {
+    const char* name;
+    SoupKind kind;
+    int count;
+    uint32_t seed;
+    int w, h;
+  };
+  const Case cases[] = {{"small", SoupKind::kSmall, 1200, 901, 141, 83},
+                        {"large", SoupKind::kLarge, 40, 902, 130, 75},
+                        {"tiny", SoupKind::kTiny, 3000, 903, 203, 121},
+                        {"sliver", SoupKind::kSliver, 800, 904, 99, 67}};
+  int variant = 0;
+  for (const Case& c : cases) {
+    const Scene scene = scene_of(test::make_soup(c.kind, c.count, c.seed));
+    for (const SampleMode m : kSampleModes) {
+      RenderOptions o = multisampled(c.w, c.h, m, variant % 2 == 0 ? kAovAll : kAovNone);
+      o.depth_mode = variant % 3 == 0 ? DepthMode::kStandard : DepthMode::kReversed;
+      const std::string label = std::string(c.name) + " " + mode_name(m) + " aovs " + std::to_string(o.aovs) + " " +
+                                mode_name(o.depth_mode);
+      const Reference ref = check_fast_path(scene, test::soup_camera(), o, label);
+      ASSERT_TRUE(ref.ok);
+      expect_multisampled(ref, m, label);
+      ++variant;
+    }
+  }
+}
+
+// Ties: every edge of the grid runs through pixel centres, and the
+// rectangles' sides lie on block and tile borders, where the 16x pattern
+// has samples (x = 0 and y = 0 of its pixel).
+TEST(FastPathMsaa, TiesOnPixelCentresAndTileBorders) {
+  const Scene grid = scene_of(make_pixel_centre_grid(130, 66, 5, 911));
+  const Scene rects = scene_of(make_tile_edge_rects(200, 131, 80, 912));
+  for (const SampleMode m : {SampleMode{4, false}, SampleMode{16, false}, SampleMode{8, true}}) {
+    RenderOptions o = multisampled(130, 66, m, kAovAll);
+    o.ndc = true;
+    o.shading = Shading::kGouraud;
+    const Reference g = check_fast_path(grid, Camera{}, o, "grid " + mode_name(m));
+    ASSERT_TRUE(g.ok);
+    // Watertight at every sample.
+    EXPECT_EQ(g.stats.fragments, g.fb.pixel_count() * size_t(m.samples)) << mode_name(m);
+    o = multisampled(200, 131, m, m.samples == 4 ? kAovAll : kAovNone);
+    o.ndc = true;
+    o.shading = Shading::kUnlit;
+    const Reference r = check_fast_path(rects, Camera{}, o, "rects " + mode_name(m));
+    ASSERT_TRUE(r.ok);
+    expect_multisampled(r, m, "rects " + mode_name(m));
+  }
+}
+
+// The built-in scene at a small size, and a textured floor (2x2-quad
+// derivatives at the shading point), under the built-in shaders and PBR.
+TEST(FastPathMsaa, BuiltinAndTexturedScenes) {
+  const Scene builtin = make_builtin_scene();
+  ASSERT_TRUE(builtin.camera.has_value());
+  const Scene shading = make_shading_scene();
+  int variant = 0;
+  for (const SampleMode m : {SampleMode{4, false}, SampleMode{8, false}, SampleMode{4, true}}) {
+    RenderOptions o = multisampled(161, 91, m, variant == 1 ? kAovNone : kAovAll);
+    o.shading = variant == 2 ? Shading::kPbr : Shading::kBlinn;
+    const Reference b = check_fast_path(builtin, *builtin.camera, o, "builtin " + mode_name(m));
+    ASSERT_TRUE(b.ok);
+    expect_multisampled(b, m, "builtin " + mode_name(m));
+    o = multisampled(131, 77, m, variant == 0 ? kAovNone : kAovAll);
+    o.shading = variant == 1 ? Shading::kPbr : Shading::kUnlit;
+    o.texture_filter = variant == 2 ? std::optional{TextureFilter::kTrilinear} : std::nullopt;
+    const Reference t = check_fast_path(shading, floor_camera(), o, "textured " + mode_name(m));
+    ASSERT_TRUE(t.ok);
+    expect_multisampled(t, m, "textured " + mode_name(m));
+    ++variant;
+  }
+}
+
+// alphaMode MASK: alpha to coverage under MSAA, the alpha test per sample
+// under SSAA; and with the colour shader off (visibility only).
+TEST(FastPathMsaa, AlphaMask) {
+  const Scene masked = make_masked_walls(AlphaMode::kMask);
+  for (const SampleMode m : {SampleMode{4, false}, SampleMode{16, false}, SampleMode{2, true}}) {
+    for (Shading shading : {Shading::kUnlit, Shading::kNone}) {
+      RenderOptions o = multisampled(119, 73, m, shading == Shading::kNone ? kAovId : kAovNone);
+      o.shading = shading;
+      const std::string label = "alpha mask " + mode_name(m) + " shading " + std::to_string(int(shading));
+      const Reference ref = check_fast_path(masked, test::soup_camera(), o, label);
+      ASSERT_TRUE(ref.ok);
+      EXPECT_GT(ref.stats.fragments_shaded, uint64_t(1000)) << label;
+      if (shading == Shading::kNone) {
+        EXPECT_EQ(ref.stats.shader_invocations, 0u) << label;
+      } else {
+        expect_multisampled(ref, m, label);
+      }
+    }
+  }
+}
+
+// Every depth function, depth writes on and off, in NDC (ties with the
+// clear value and between duplicates), with the AOV pass and without, and
+// a few with the colour shader off.
+TEST(FastPathMsaa, DepthFunctionsAndWritesOff) {
+  const Scene scene = scene_of(make_layered_ndc(120, 921));
+  int variant = 0;
+  for (DepthFunc func : kDepthFuncs) {
+    for (bool write : {true, false}) {
+      const SampleMode m = variant % 3 == 2 ? SampleMode{2, true} : SampleMode{4, false};
+      RenderOptions o = multisampled(77, 53, m, variant % 2 == 0 ? kAovAll : kAovNone);
+      o.ndc = true;
+      o.depth_mode = variant % 4 < 2 ? DepthMode::kStandard : DepthMode::kReversed;
+      o.depth_func = func;
+      o.depth_write = write;
+      o.shading = variant % 5 == 3 ? Shading::kNone : Shading::kUnlit;  // visibility only, now and then
+      const std::string label = "depth func " + std::to_string(int(func)) + (write ? " write " : " no write ") +
+                                mode_name(m) + " " + mode_name(o.depth_mode) + " shading " +
+                                std::to_string(int(o.shading));
+      const Reference ref = check_fast_path(scene, Camera{}, o, label);
+      ASSERT_TRUE(ref.ok);
+      ++variant;
+    }
+  }
+}
+
+// One Renderer and Framebuffer through 1x, MSAA and SSAA frames of
+// different sizes: the per-sample targets are resized and cleared, the
+// single-sample ones too when no AOV pass runs.
+TEST(FastPathMsaa, SampleCountChangesAcrossFrames) {
+  const Scene soup = scene_of(test::make_soup(SoupKind::kMixed, 1000, 930));
+  struct Frame {
+    int w, h;
+    SampleMode m;
+    uint32_t aovs;
+    int threads;
+  };
+  const Frame frames[] = {
+      {150, 90, {4, false}, kAovAll, 2}, {150, 90, {1, false}, kAovAll, 3}, {150, 90, {8, false}, kAovNone, 1},
+      {97, 130, {8, false}, kAovNone, 3}, {97, 130, {4, true}, kAovDepth, 2}, {150, 90, {4, false}, kAovNone, 2},
+  };
+  SimdTargetGuard guard;
+  Renderer fast;
+  Framebuffer fb;
+  int frame = 0;
+  for (const Frame& f : frames) {
+    RenderOptions o = f.m.samples > 1 ? multisampled(f.w, f.h, f.m, f.aovs) : sized(f.w, f.h, f.aovs);
+    ASSERT_TRUE(set_simd_target(""));
+    const Reference ref = render_reference(soup, test::soup_camera(), o);
+    ASSERT_TRUE(ref.ok);
+    o.path = RenderPath::kFast;
+    o.threads = f.threads;
+    const Result<RenderStats> r = fast.render(soup, test::soup_camera(), o, fb);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    std::vector<std::string> d = differences(ref.fb, fb);
+    stats_differences(ref.stats, r.value(), d);
+    std::string all;
+    for (const std::string& line : d) all += "\n  " + line;
+    EXPECT_TRUE(d.empty()) << "frame " << frame << " (" << f.w << "x" << f.h << ", " << mode_name(f.m) << "):" << all;
     ++frame;
   }
 }

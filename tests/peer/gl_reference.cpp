@@ -72,6 +72,24 @@ void main() {
 }
 )";
 
+// One sample index of the multisample colour texture, over the whole
+// target: a full-screen triangle from gl_VertexID (no vertex attributes),
+// each fragment fetching its own texel (gl_FragCoord is the pixel centre,
+// so its integer part is the texel; no flip, rows stay as drawn).
+constexpr const char* kSampleFetchVertexShader = R"(#version 330 core
+void main() {
+  const vec2 corner[3] = vec2[3](vec2(-1.0, -1.0), vec2(3.0, -1.0), vec2(-1.0, 3.0));
+  gl_Position = vec4(corner[gl_VertexID], 0.0, 1.0);
+}
+)";
+
+constexpr const char* kSampleFetchFragmentShader = R"(#version 330 core
+uniform sampler2DMS u_samples;
+uniform int u_sample;
+out vec4 o_color;
+void main() { o_color = texelFetch(u_samples, ivec2(gl_FragCoord.xy), u_sample); }
+)";
+
 constexpr uint32_t kClearId = 0xFFFFFFFFu;
 
 
@@ -144,6 +162,9 @@ GlReference::~GlReference() {
     if (uv_vbo_ != 0) glDeleteBuffers(1, &uv_vbo_);
     if (textured_vao_ != 0) glDeleteVertexArrays(1, &textured_vao_);
     if (textured_program_ != 0) glDeleteProgram(textured_program_);
+    release_multisample_targets();
+    if (fetch_vao_ != 0) glDeleteVertexArrays(1, &fetch_vao_);
+    if (fetch_program_ != 0) glDeleteProgram(fetch_program_);
   }
 }
 
@@ -191,6 +212,108 @@ Result<void> GlReference::init_textured() {
   glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, sizeof(glm::vec2), nullptr);
   glBindVertexArray(0);
   return gl_check("setting up the textured program");
+}
+
+Result<void> GlReference::init_sample_fetch() {
+  if (fetch_program_ != 0) return {};
+  Result<GLuint> program = link_program(kSampleFetchVertexShader, kSampleFetchFragmentShader);
+  if (!program) return program.error();
+  fetch_program_ = program.value();
+  fetch_sample_location_ = glGetUniformLocation(fetch_program_, "u_sample");
+  glUseProgram(fetch_program_);
+  glUniform1i(glGetUniformLocation(fetch_program_, "u_samples"), 0);  // texture unit 0
+  glUseProgram(0);
+  // Core profile draws need a vertex array bound, even with no attributes.
+  glGenVertexArrays(1, &fetch_vao_);
+  return gl_check("setting up the sample fetch program");
+}
+
+void GlReference::release_multisample_targets() {
+  if (ms_fbo_ != 0) glDeleteFramebuffers(1, &ms_fbo_);
+  if (resolve_fbo_ != 0) glDeleteFramebuffers(1, &resolve_fbo_);
+  if (ms_color_tex_ != 0) glDeleteTextures(1, &ms_color_tex_);
+  const GLuint renderbuffers[] = {ms_zbuffer_rb_, resolve_rb_};
+  for (GLuint r : renderbuffers) {
+    if (r != 0) glDeleteRenderbuffers(1, &r);
+  }
+  ms_fbo_ = resolve_fbo_ = ms_color_tex_ = ms_zbuffer_rb_ = resolve_rb_ = 0;
+  ms_width_ = ms_height_ = ms_samples_ = 0;
+}
+
+Result<void> GlReference::resize_multisample_targets(int width, int height, int samples) {
+  if (ms_fbo_ != 0 && width == ms_width_ && height == ms_height_ && samples == ms_samples_)
+    return {};
+  release_multisample_targets();
+  GLint max_size = 0, max_samples = 0;
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  if (width < 1 || height < 1 || width > max_size || height > max_size)
+    return make_error("GL reference: image size " + std::to_string(width) + "x" +
+                      std::to_string(height) + " outside 1.." + std::to_string(max_size));
+  if (samples < 1 || samples > max_samples)
+    return make_error("GL reference: " + std::to_string(samples) +
+                      " samples asked for, GL_MAX_SAMPLES is " + std::to_string(max_samples));
+
+  // The colour target is a multisample texture, not a renderbuffer, so that
+  // with_sample_color can texelFetch each sample; fixed sample locations,
+  // the same in every pixel, as catmull's.
+  glGenTextures(1, &ms_color_tex_);
+  glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, ms_color_tex_);
+  glTexImage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, samples, GL_SRGB8_ALPHA8, width, height,
+                          GL_TRUE);
+  GLint got = 0;
+  glGetTexLevelParameteriv(GL_TEXTURE_2D_MULTISAMPLE, 0, GL_TEXTURE_SAMPLES, &got);
+  glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, 0);
+  glGenRenderbuffers(1, &ms_zbuffer_rb_);
+  glBindRenderbuffer(GL_RENDERBUFFER, ms_zbuffer_rb_);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT32F, width, height);
+  GLint got_depth = 0;
+  glGetRenderbufferParameteriv(GL_RENDERBUFFER, GL_RENDERBUFFER_SAMPLES, &got_depth);
+  glGenRenderbuffers(1, &resolve_rb_);
+  glBindRenderbuffer(GL_RENDERBUFFER, resolve_rb_);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_SRGB8_ALPHA8, width, height);
+  glBindRenderbuffer(GL_RENDERBUFFER, 0);
+  if (Result<void> r = gl_check("creating the multisample targets"); !r) {
+    release_multisample_targets();
+    return r;
+  }
+  // A request the driver rounds up (2 -> 4 on llvmpipe) would compare a
+  // different sample count without a word: refuse it.
+  if (got != samples || got_depth != samples) {
+    release_multisample_targets();
+    return make_error("GL reference: asked for " + std::to_string(samples) + " samples, got " +
+                      std::to_string(got) + " (colour) and " + std::to_string(got_depth) +
+                      " (depth)");
+  }
+
+  auto check_complete = [&](const char* which) -> Result<void> {
+    const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status == GL_FRAMEBUFFER_COMPLETE) return {};
+    char code[32];
+    std::snprintf(code, sizeof code, "0x%04x", unsigned(status));
+    return make_error(std::string("GL reference: ") + which + " framebuffer incomplete: status " +
+                      code);
+  };
+  glGenFramebuffers(1, &ms_fbo_);
+  glBindFramebuffer(GL_FRAMEBUFFER, ms_fbo_);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT2, GL_TEXTURE_2D_MULTISAMPLE,
+                         ms_color_tex_, 0);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, ms_zbuffer_rb_);
+  if (Result<void> r = check_complete("multisample"); !r) {
+    release_multisample_targets();
+    return r;
+  }
+  glGenFramebuffers(1, &resolve_fbo_);
+  glBindFramebuffer(GL_FRAMEBUFFER, resolve_fbo_);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_rb_);
+  if (Result<void> r = check_complete("resolve"); !r) {
+    release_multisample_targets();
+    return r;
+  }
+  ms_width_ = width;
+  ms_height_ = height;
+  ms_samples_ = samples;
+  return gl_check("creating the multisample framebuffers");
 }
 
 void GlReference::release_targets() {
@@ -297,6 +420,32 @@ Result<GlImage> GlReference::render(int width, int height, const std::vector<GlB
   glClearBufferfv(GL_DEPTH, 0, &clear_window_depth);
   if (Result<void> r = gl_check("clearing"); !r) return r.error();
 
+  if (Result<void> r = draw_batches(batches, textures, any_textured); !r) return r.error();
+
+  // Framebuffer row 0 is image row 0 (y negated in the vertex shader): read
+  // back as is, no flip.
+  GlImage image;
+  image.width = width;
+  image.height = height;
+  const size_t pixels = size_t(width) * size_t(height);
+  image.id.resize(pixels);
+  image.depth.resize(pixels);
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
+  glReadPixels(0, 0, width, height, GL_RED_INTEGER, GL_UNSIGNED_INT, image.id.data());
+  glReadBuffer(GL_COLOR_ATTACHMENT1);
+  glReadPixels(0, 0, width, height, GL_RED, GL_FLOAT, image.depth.data());
+  if (with_color) {
+    image.color.resize(pixels * 4);
+    glReadBuffer(GL_COLOR_ATTACHMENT2);
+    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, image.color.data());
+  }
+  if (Result<void> r = gl_check("reading back"); !r) return r.error();
+  return image;
+}
+
+Result<void> GlReference::draw_batches(const std::vector<GlBatch>& batches,
+                                       const std::vector<GlTexture>& textures, bool any_textured) {
   // Every batch in one buffer, one draw call per batch (gl_PrimitiveID
   // restarts at 0 in each).
   size_t total = 0;
@@ -355,7 +504,7 @@ Result<GlImage> GlReference::render(int width, int height, const std::vector<GlB
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, GLint(tex.levels.size() - 1));
       }
     }
-    if (Result<void> r = gl_check("uploading textures"); !r) return r.error();
+    if (Result<void> r = gl_check("uploading textures"); !r) return r;
   }
 
   offset = 0;
@@ -385,27 +534,91 @@ Result<GlImage> GlReference::render(int width, int height, const std::vector<GlB
   }
   glBindVertexArray(vao_);
   glBindTexture(GL_TEXTURE_2D, 0);
-  if (Result<void> r = gl_check("drawing"); !r) return r.error();
+  return gl_check("drawing");
+}
 
-  // Framebuffer row 0 is image row 0 (y negated in the vertex shader): read
-  // back as is, no flip.
+Result<GlImage> GlReference::render_multisampled(int width, int height, int samples,
+                                                 const std::vector<GlBatch>& batches,
+                                                 GlResolve resolve, glm::vec4 background,
+                                                 bool with_sample_color) {
+  for (size_t i = 0; i < batches.size(); ++i) {
+    if (batches[i].texture >= 0)
+      return make_error("GL reference: batch " + std::to_string(i) +
+                        ": textured batches are not supported multisampled");
+  }
+  if (Result<void> r = egl_->make_current(); !r) return r.error();
+  if (Result<void> r = resize_multisample_targets(width, height, samples); !r) return r.error();
+  if (with_sample_color) {
+    if (Result<void> r = init_sample_fetch(); !r) return r.error();
+  }
+
+  // The programs write colour at location 2: the other two outputs (id,
+  // eye depth) go to no buffer here.
+  glBindFramebuffer(GL_FRAMEBUFFER, ms_fbo_);
+  const GLenum draw_buffers[] = {GL_NONE, GL_NONE, GL_COLOR_ATTACHMENT2};
+  glDrawBuffers(3, draw_buffers);
+  glViewport(0, 0, width, height);
+  // On by default in GL; said here, since without it a multisample target
+  // is rasterized as single-sample (every sample gets the centre's coverage).
+  glEnable(GL_MULTISAMPLE);
+  const GLfloat clear_color[4] = {background.r, background.g, background.b, background.a};
+  const GLfloat clear_window_depth = 1.0f;  // standard depth: far
+  glClearBufferfv(GL_COLOR, 2, clear_color);
+  glClearBufferfv(GL_DEPTH, 0, &clear_window_depth);
+  if (Result<void> r = gl_check("clearing the multisample targets"); !r) return r.error();
+  if (Result<void> r = draw_batches(batches, {}, false); !r) return r.error();
+
+  // The resolve. GL_NEAREST: same size, no filtering, only the sample
+  // average (what that average is, see the header).
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, ms_fbo_);
+  glReadBuffer(GL_COLOR_ATTACHMENT2);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fbo_);
+  const GLenum resolve_buffer = GL_COLOR_ATTACHMENT0;
+  glDrawBuffers(1, &resolve_buffer);
+  // GL_FRAMEBUFFER_SRGB during the blit picks the resolve (measured, see
+  // GlResolve); back on for what follows.
+  if (resolve == GlResolve::kEncoded) glDisable(GL_FRAMEBUFFER_SRGB);
+  glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glEnable(GL_FRAMEBUFFER_SRGB);
+  if (Result<void> r = gl_check("resolving"); !r) return r.error();
+
   GlImage image;
   image.width = width;
   image.height = height;
+  image.samples = samples;
   const size_t pixels = size_t(width) * size_t(height);
-  image.id.resize(pixels);
-  image.depth.resize(pixels);
-  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  image.color.resize(pixels * 4);
+  glBindFramebuffer(GL_FRAMEBUFFER, resolve_fbo_);
   glReadBuffer(GL_COLOR_ATTACHMENT0);
-  glReadPixels(0, 0, width, height, GL_RED_INTEGER, GL_UNSIGNED_INT, image.id.data());
-  glReadBuffer(GL_COLOR_ATTACHMENT1);
-  glReadPixels(0, 0, width, height, GL_RED, GL_FLOAT, image.depth.data());
-  if (with_color) {
-    image.color.resize(pixels * 4);
-    glReadBuffer(GL_COLOR_ATTACHMENT2);
-    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, image.color.data());
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, image.color.data());
+  if (Result<void> r = gl_check("reading back the resolve"); !r) return r.error();
+
+  if (with_sample_color) {
+    // One full-screen pass per sample index into the (already read) resolve
+    // target; no depth buffer there, and no depth test wanted.
+    image.sample_color.resize(pixels * size_t(samples) * 4);
+    std::vector<uint8_t> one(pixels * 4);
+    glDisable(GL_DEPTH_TEST);
+    glUseProgram(fetch_program_);
+    glBindVertexArray(fetch_vao_);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, ms_color_tex_);
+    for (int s = 0; s < samples; ++s) {
+      glUniform1i(fetch_sample_location_, s);
+      glDrawArrays(GL_TRIANGLES, 0, 3);
+      glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, one.data());
+      for (size_t p = 0; p < pixels; ++p) {
+        uint8_t* out = &image.sample_color[(p * size_t(samples) + size_t(s)) * 4];
+        std::copy(one.begin() + std::ptrdiff_t(p * 4), one.begin() + std::ptrdiff_t(p * 4 + 4),
+                  out);
+      }
+    }
+    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, 0);
+    glBindVertexArray(vao_);
+    glEnable(GL_DEPTH_TEST);
+    if (Result<void> r = gl_check("reading back the samples"); !r) return r.error();
   }
-  if (Result<void> r = gl_check("reading back"); !r) return r.error();
   return image;
 }
 

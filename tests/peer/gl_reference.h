@@ -15,6 +15,9 @@
 // (catmull uses a guard band), so ids near the image border may differ for
 // such triangles; on-screen geometry compares exactly.
 //
+// Multisampled colour: render_multisampled(); what llvmpipe's resolve does
+// (it depends on GL_FRAMEBUFFER_SRGB during the blit) is at GlResolve.
+//
 // Textured batches (GlBatch::texture, the render() overload that takes
 // GlTextures) use a second program, made on first use: the fragment colour
 // is GlBatch::color * texture(uv) in linear light, written through
@@ -79,9 +82,33 @@ struct GlImage {
   int width = 0;
   int height = 0;
   // Row 0 is the top image row; index of pixel (x, y) is y * width + x.
+  // id and depth are empty after render_multisampled().
   std::vector<uint32_t> id;    // 0xFFFFFFFF where nothing was drawn
   std::vector<float> depth;    // eye depth 1 / gl_FragCoord.w (= w_clip), 0 where empty
   std::vector<uint8_t> color;  // RGBA8, sRGB-encoded (4 per pixel); empty unless asked for
+  // render_multisampled() only: samples per pixel, and when asked for each
+  // sample's colour as stored, RGBA8 sRGB-encoded, sample s of pixel p at
+  // (p * samples + s) * 4 (sample s is at sample_pattern(samples)'s
+  // position s: catmull/sample_pattern.h).
+  int samples = 1;
+  std::vector<uint8_t> sample_color;
+};
+
+// How render_multisampled() resolves, as measured on Mesa 22.3.6 llvmpipe
+// (msaa_peer_test.cpp, ResolveOfLlvmpipe): glBlitFramebuffer from a
+// multisample GL_SRGB8_ALPHA8 target (texture or renderbuffer alike) to a
+// single-sample one averages in linear light when GL_FRAMEBUFFER_SRGB is
+// enabled during the blit, and averages the stored encoded bytes when it is
+// disabled. A pixel with k of 4 samples white (255) on black (0) resolves to
+//   kEncoded: 64, 128, 191 for k = 1, 2, 3 (round(255 k / 4); within 0.5 of
+//             the encoded average on every pixel measured);
+//   kLinear:  137, 187, 225 (within 0.52 of encode(mean of decoded samples);
+//             catmull's own resolve, conventions.md, gives 137, 188, 225:
+//             llvmpipe's sRGB encoder rounds 187.52 down).
+// The drawing itself is the same in both (GL_FRAMEBUFFER_SRGB on).
+enum class GlResolve {
+  kEncoded,  // the average of the sRGB-encoded bytes (GL_FRAMEBUFFER_SRGB off for the blit)
+  kLinear,   // decode, average in linear light, encode (GL_FRAMEBUFFER_SRGB on for the blit)
 };
 
 class GlReference {
@@ -120,6 +147,36 @@ class GlReference {
                          const std::vector<GlTexture>& textures, bool with_color = false,
                          glm::vec4 background = glm::vec4(0.05f, 0.05f, 0.05f, 1.0f));
 
+  // Multisampled colour (conventions.md, "MSAA"): `samples` per pixel into a
+  // GL_SRGB8_ALPHA8 multisample colour target with a multisample
+  // DEPTH_COMPONENT32F, GL_MULTISAMPLE on, GL_FRAMEBUFFER_SRGB on (linear
+  // shader output encoded per sample on write), then resolved by
+  // glBlitFramebuffer into a single-sample GL_SRGB8_ALPHA8 target, which is
+  // GlImage::color; `resolve` says how (GlResolve). Colour only: ids and eye
+  // depth are integer and float targets that a resolve cannot average
+  // meaningfully, so GlImage::id and depth stay empty (render() gives them
+  // from a single-sample pass, as catmull's AOVs are). Untextured batches
+  // only (an Error otherwise); same clear, depth test and culling as
+  // render().
+  //
+  // llvmpipe 22.3 has 1 and 4 samples only, and silently gives 4 for a
+  // request of 2 (llvmpipe-notes.md): an Error unless the targets got
+  // exactly `samples`. Its 4x positions, with the y negation above, are
+  // catmull's sample_pattern(4) in order, (6,2) (14,6) (2,10) (10,14) in
+  // 1/16 px: every sample of msaa_peer_test.cpp's scenes (~16,000 triangles,
+  // ~570,000 samples, edge ties on the 1/8 px lattice included) equals an exact
+  // integer rasterization by conventions.md's rules.
+  //
+  // with_sample_color: also read every sample back (GlImage::sample_color)
+  // by texelFetch from the multisample texture in a full-screen pass, one
+  // pass per sample index, written through GL_FRAMEBUFFER_SRGB again (the
+  // fetch decodes to linear, the write re-encodes: 0 and 255 come back as
+  // stored; other bytes within one code).
+  Result<GlImage> render_multisampled(int width, int height, int samples,
+                                      const std::vector<GlBatch>& batches, GlResolve resolve,
+                                      glm::vec4 background = glm::vec4(0.05f, 0.05f, 0.05f, 1.0f),
+                                      bool with_sample_color = false);
+
  private:
 
   GlReference() = default;
@@ -127,6 +184,15 @@ class GlReference {
   Result<void> resize_targets(int width, int height);
   Result<void> init_textured();
   void release_targets();
+  // The multisample targets, their resolve target and the per-sample fetch
+  // program, kept apart from the single-sample FBO above.
+  Result<void> resize_multisample_targets(int width, int height, int samples);
+  Result<void> init_sample_fetch();
+  void release_multisample_targets();
+  // Every batch into the bound framebuffer (vertex upload, textures, one
+  // draw call per batch); batches checked by the caller.
+  Result<void> draw_batches(const std::vector<GlBatch>& batches,
+                            const std::vector<GlTexture>& textures, bool any_textured);
 
   std::unique_ptr<gl::EglContext> egl_;
   std::string renderer_;
@@ -150,6 +216,21 @@ class GlReference {
   unsigned zbuffer_rb_ = 0;
   int width_ = 0;
   int height_ = 0;
+  // render_multisampled(): the multisample FBO (colour texture at
+  // GL_COLOR_ATTACHMENT2, where the programs write colour, and a depth
+  // renderbuffer), the single-sample FBO it is resolved into, and the
+  // full-screen program that fetches one sample index.
+  unsigned ms_fbo_ = 0;
+  unsigned ms_color_tex_ = 0;
+  unsigned ms_zbuffer_rb_ = 0;
+  unsigned resolve_fbo_ = 0;
+  unsigned resolve_rb_ = 0;
+  int ms_width_ = 0;
+  int ms_height_ = 0;
+  int ms_samples_ = 0;
+  unsigned fetch_program_ = 0;
+  int fetch_sample_location_ = -1;
+  unsigned fetch_vao_ = 0;
 };
 
 }  // namespace catmull::peer

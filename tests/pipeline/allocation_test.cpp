@@ -60,6 +60,27 @@ TEST(Allocation, SecondFrameAllocatesNothing) {
   }
 }
 
+TEST(Allocation, SecondMultisampledFrameAllocatesNothing) {
+  const Scene scene = make_builtin_scene();
+  for (RenderPath path : {RenderPath::kFast, RenderPath::kReference}) {
+    for (int threads : {1, 3}) {
+      for (uint32_t aovs : {kAovAll, kAovNone}) {
+        for (bool ssaa : {false, true}) {
+          RenderOptions o;
+          o.width = 200;
+          o.height = 113;
+          o.path = path;
+          o.threads = threads;
+          o.aovs = aovs;
+          (ssaa ? o.ssaa : o.msaa) = 4;
+          EXPECT_EQ(allocations_of_second_frame(scene, *scene.camera, o), 0)
+              << "path " << int(path) << " threads " << threads << " aovs " << aovs << (ssaa ? " ssaa" : " msaa");
+        }
+      }
+    }
+  }
+}
+
 TEST(Allocation, CounterSeesAllocations) {
   // The test above could pass with a counter that never counts.
   const long before = g_allocations.load();
