@@ -122,6 +122,7 @@ struct TiledPath::TileState {
   float u[kBlockPixels], v[kBlockPixels], dudx[kBlockPixels], dvdx[kBlockPixels], dudy[kBlockPixels],
       dvdy[kBlockPixels];
   float r[kBlockPixels], g[kBlockPixels], b[kBlockPixels], a[kBlockPixels];
+  float block_u[kBlockPixels], block_v[kBlockPixels];  // uv at every pixel of the block
   uint32_t rgba[kBlockPixels];
   // MSAA batch shading: where each shading point's colour goes (its pixel's
   // first sample and the samples that passed; SSAA: the sample itself).
@@ -403,25 +404,25 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
                 fb.id[size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize)] = t.id;
               }
             }
+            // uv at every pixel centre of the block (uv_at's arithmetic, which
+            // is also fragment_after_depth's q * w), then uv_frame's quad
+            // differences: the block is 8-aligned, so each 2x2 quad lies in it.
+            block_uv(&full.var[kVarUv].v0, &full.var[kVarUv + 1].v0, &full.inv_w.v0, args.fx, args.fy,
+                     fc.perspective, ts.block_u, ts.block_v);
             int n = 0;
             for (uint64_t m = pass; m; m &= m - 1, ++n) {
               const int p = std::countr_zero(m);
               const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
               fragment_aovs(fc, full, x, y);
-              const float fdx = offset_x(full, x), fdy = offset_y(full, y);
-              ts.dx[n] = fdx;
-              ts.dy[n] = fdy;
-              // fragment_after_depth's uv: q * w per slot, then uv_frame.
-              const float w = 1.0f / full.inv_w.at(fdx, fdy);
-              float qu = full.var[kVarUv].at(fdx, fdy), qv = full.var[kVarUv + 1].at(fdx, fdy);
-              if (fc.perspective) qu *= w, qv *= w;
-              const UvFrame f = uv_frame(fc, full, x, y, glm::vec2(qu, qv));
-              ts.u[n] = f.uv.x;
-              ts.v[n] = f.uv.y;
-              ts.dudx[n] = f.dx.x;
-              ts.dvdx[n] = f.dx.y;
-              ts.dudy[n] = f.dy.x;
-              ts.dvdy[n] = f.dy.y;
+              ts.dx[n] = offset_x(full, x);
+              ts.dy[n] = offset_y(full, y);
+              const int q = p & ~(kBlockSize + 1);  // the quad's top-left pixel
+              ts.u[n] = ts.block_u[p];
+              ts.v[n] = ts.block_v[p];
+              ts.dudx[n] = ts.block_u[q + 1] - ts.block_u[q];
+              ts.dvdx[n] = ts.block_v[q + 1] - ts.block_v[q];
+              ts.dudy[n] = ts.block_u[q + kBlockSize] - ts.block_u[q];
+              ts.dvdy[n] = ts.block_v[q + kBlockSize] - ts.block_v[q];
             }
             counters.shaded += uint64_t(n);
             sample_batch(*mat.base_color.texture, mat.base_color.sampler, n, ts.u, ts.v, ts.dudx, ts.dvdx, ts.dudy,

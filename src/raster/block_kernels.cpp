@@ -181,6 +181,32 @@ void BlockReciprocal(float pv0, float pdvdx, float pdvdy, int32_t pfx, int32_t p
   }
 }
 
+void BlockUv(const float* up, const float* vp, const float* wp, int32_t pfx, int32_t pfy, bool perspective,
+             float* out_u, float* out_v) {
+  const hn::ScalableTag<float> df;
+  const hn::RebindToSigned<decltype(df)> di;
+  const size_t n = hn::Lanes(df);
+  const auto scale = hn::Set(df, 1.0f / 256.0f);
+  const auto one = hn::Set(df, 1.0f);
+  const auto fx = hn::Set(di, pfx), fy = hn::Set(di, pfy), step = hn::Set(di, 256);
+  for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
+    const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(hn::Load(di, kLanes.column + v), step))), scale);
+    const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(hn::Load(di, kLanes.row + v), step))), scale);
+    // Plane::at: (v0 + dvdx dx) + dvdy dy.
+    auto at = [&](const float* pl) {
+      return hn::Add(hn::Add(hn::Set(df, pl[0]), hn::Mul(hn::Set(df, pl[1]), dx)), hn::Mul(hn::Set(df, pl[2]), dy));
+    };
+    auto u = at(up), w = at(vp);
+    if (perspective) {
+      const auto r = hn::Div(one, at(wp));
+      u = hn::Mul(u, r);
+      w = hn::Mul(w, r);
+    }
+    hn::StoreU(u, df, out_u + v);
+    hn::StoreU(w, df, out_v + v);
+  }
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace catmull::detail
 HWY_AFTER_NAMESPACE();
@@ -192,6 +218,12 @@ HWY_EXPORT(BlockCoverage);
 HWY_EXPORT(BlockDepthTest);
 HWY_EXPORT(BlockDepthRange);
 HWY_EXPORT(BlockReciprocal);
+HWY_EXPORT(BlockUv);
+
+void block_uv(const float u_plane[3], const float v_plane[3], const float w_plane[3], int32_t fx, int32_t fy,
+              bool perspective, float* u, float* v) {
+  HWY_DYNAMIC_DISPATCH(BlockUv)(u_plane, v_plane, w_plane, fx, fy, perspective, u, v);
+}
 
 void block_reciprocal(float v0, float dvdx, float dvdy, int32_t fx, int32_t fy, uint64_t mask, float* out,
                       size_t stride) {

@@ -49,4 +49,12 @@ void block_depth_range(const float* z, float zrange[2]);
 void block_reciprocal(float v0, float dvdx, float dvdy, int32_t fx, int32_t fy, uint64_t mask, float* out,
                       size_t stride);
 
+// Texture coordinates at every pixel centre of the block: u = U(dx, dy) *
+// (1 / W(dx, dy)) with `perspective` (uv_at's arithmetic), else U(dx, dy);
+// the same for v; into u[0..63] and v[0..63] (any alignment). Offsets fx,
+// fy as in BlockDepth. Helper pixels outside the triangle included: the
+// 2x2 quad derivatives of uv_frame read them.
+void block_uv(const float u_plane[3], const float v_plane[3], const float w_plane[3], int32_t fx, int32_t fy,
+              bool perspective, float* u, float* v);
+
 }  // namespace catmull::detail
