@@ -5,7 +5,7 @@ ASAN_BUILD ?= build-asan
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps build demo test test-asan bench bench-peer bench-scale clean
+.PHONY: all deps build demo test test-asan bench bench-peer bench-scale bench-aa clean
 
 all: build
 
@@ -52,6 +52,15 @@ bench-scale: deps
 	cmake -S . -B $(BENCH_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DCATMULL_BUILD_TESTS=OFF $(CMAKE_FLAGS)
 	cmake --build $(BENCH_BUILD) -j $(JOBS) --target catmull_scale_bench
 	./$(BENCH_BUILD)/bench/catmull_scale_bench $(BENCH_ARGS)
+
+# Anti-aliasing quality against cost: the built-in scene at 1920x1080 in 1x,
+# MSAA 2x/4x/8x and SSAA 4x, each against 16x SSAA on the edge pixels, with
+# frame times and shader invocations (bench/aa_bench.cpp). Same build
+# folder; flags in BENCH_ARGS (e.g. BENCH_ARGS="--frames 3 --out aa-images").
+bench-aa: deps
+	cmake -S . -B $(BENCH_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DCATMULL_BUILD_TESTS=OFF $(CMAKE_FLAGS)
+	cmake --build $(BENCH_BUILD) -j $(JOBS) --target catmull_aa_bench
+	./$(BENCH_BUILD)/bench/catmull_aa_bench $(BENCH_ARGS)
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD) $(BENCH_BUILD)

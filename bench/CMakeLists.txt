@@ -18,3 +18,8 @@ target_link_libraries(catmull_peer_bench PRIVATE catmull_bench_scenes catmull_gl
 # a linear fit (`make bench-scale`).
 add_executable(catmull_scale_bench scale_bench.cpp)
 target_link_libraries(catmull_scale_bench PRIVATE catmull_bench_scenes catmull_flags)
+
+# Anti-aliasing quality against cost: the built-in scene at 1920x1080 in 1x,
+# MSAA 2x/4x/8x and SSAA 4x against 16x SSAA (`make bench-aa`).
+add_executable(catmull_aa_bench aa_bench.cpp)
+target_link_libraries(catmull_aa_bench PRIVATE catmull_bench_scenes catmull_flags)

@@ -190,15 +190,14 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
            {{"none", CullMode::kNone}, {"back", CullMode::kBack}, {"front", CullMode::kFront}},
            "none (default; single-sided glTF materials still cull back faces), back or front; given, it applies to every mesh");
   render->add_option("--background", background, "R,G,B[,A], linear 0..1 (default 0.05,0.05,0.05,1)");
-  auto* msaa_opt = render->add_option("--msaa", o.msaa,
+  render->add_option("--msaa", o.msaa,
                      "multisample anti-aliasing: 1, 2, 4, 8 or 16 samples per pixel (coverage and "
                      "depth per sample, shading once per pixel per triangle)")
       ->check(CLI::IsMember({1, 2, 4, 8, 16}));
   render->add_option("--ssaa", o.ssaa,
                      "supersampling: 1, 2, 4, 8 or 16 samples per pixel, every sample shaded (the "
                      "quality reference)")
-      ->check(CLI::IsMember({1, 2, 4, 8, 16}))
-      ->excludes(msaa_opt);
+      ->check(CLI::IsMember({1, 2, 4, 8, 16}));
   add_enum(*render, "--transparency", o.transparency,
            {{"oit", Transparency::kOit}, {"sorted", Transparency::kSorted}, {"unsorted", Transparency::kUnsorted}},
            "how BLEND materials composite: oit (default: per-pixel fragment lists sorted by depth), "
@@ -309,6 +308,8 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
     }
     if (filter) o.texture_filter = filter;
     if (blend) o.blend = blend;
+    if (o.msaa > 1 && o.ssaa > 1)
+      throw CLI::ValidationError("--ssaa", "--msaa and --ssaa cannot both be above 1");
     out.shading_given = shading_option->count() > 0;
     // An explicit --cull is the whole rule, also for single-sided glTF materials.
     if (cull_option->count() > 0) o.cull_single_sided = false;

@@ -49,6 +49,10 @@ struct FrameContext {
   bool sample_shading = false;
   int sample_x[kMaxSamples] = {};
   int sample_y[kMaxSamples] = {};
+  // Texture derivatives are multiplied by this: 1, or 1 / sqrt(samples)
+  // under SSAA, whose samples are as far apart as the pixels of an image
+  // sqrt(samples) times larger on each side (so it filters like one).
+  float derivative_scale = 1.0f;
 };
 
 // Sample offsets from snapped vertex 0, in pixels; exact (limits.h).
@@ -87,6 +91,16 @@ inline UvFrame uv_frame(const FrameContext& fc, const SetupTriangle& t, int x, i
   return f;
 }
 
+// uv_frame as the shaders use it: scaled by fc.derivative_scale (SSAA).
+inline UvFrame shading_uv_frame(const FrameContext& fc, const SetupTriangle& t, int x, int y, glm::vec2 uv) {
+  UvFrame f = uv_frame(fc, t, x, y, uv);
+  if (fc.derivative_scale != 1.0f) {
+    f.dx *= fc.derivative_scale;
+    f.dy *= fc.derivative_scale;
+  }
+  return f;
+}
+
 // The varyings of the frame's mask at offset (dx, dy) from vertex 0
 // (perspective-divided unless affine); returns w = 1 / (1/w).
 inline float interpolate_varyings(const FrameContext& fc, const SetupTriangle& t, float dx, float dy,
@@ -113,7 +127,7 @@ inline glm::vec4 base_color_at(const FrameContext& fc, const SetupTriangle& t, i
   glm::vec4 base(var[kVarColor], var[kVarColor + 1], var[kVarColor + 2], var[kVarColor + 3]);
   const bool shade = fc.options->shading != Shading::kNone;
   if (mat.needs_uv_derivatives && (shade || mat.alpha_mask)) {
-    uv = uv_frame(fc, t, x, y, glm::vec2(var[kVarUv], var[kVarUv + 1]));
+    uv = shading_uv_frame(fc, t, x, y, glm::vec2(var[kVarUv], var[kVarUv + 1]));
     if (mat.base_color) base *= mat.base_color.sample(uv.uv, uv.dx, uv.dy);
   }
   return base;

@@ -1,6 +1,7 @@
 #include "pipeline/msaa.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "shading/shading.h"
 
@@ -10,6 +11,7 @@ void set_sample_pattern(FrameContext& fc, int samples, bool sample_shading) {
   const SamplePattern& pat = sample_pattern(samples);
   fc.samples = pat.count;
   fc.sample_shading = sample_shading && pat.count > 1;
+  fc.derivative_scale = fc.sample_shading ? 1.0f / std::sqrt(float(pat.count)) : 1.0f;
   for (int s = 0; s < kMaxSamples; ++s) {
     // 1/16 pixel to 1/256 pixel: exact.
     fc.sample_x[s] = s < pat.count ? pat.x[s] * (kSubpixelScale / 16) : kSubpixelHalf;
@@ -17,14 +19,12 @@ void set_sample_pattern(FrameContext& fc, int samples, bool sample_shading) {
   }
 }
 
-void resolve_rows(Framebuffer& fb, int row_begin, int row_end) { resolve_rect(fb, 0, fb.width, row_begin, row_end); }
-
-void resolve_rect(Framebuffer& fb, int x0, int x1, int y0, int y1) {
+void resolve_rows(Framebuffer& fb, int row_begin, int row_end, bool srgb) {
   const int n = fb.samples;
   const float* decode = srgb8_decode_table();
   const float inv_n = 1.0f / float(n);
-  for (int y = y0; y < y1; ++y) {
-    for (int x = x0; x < x1; ++x) {
+  for (int y = row_begin; y < row_end; ++y) {
+    for (int x = 0; x < fb.width; ++x) {
       const size_t p = size_t(y) * size_t(fb.width) + size_t(x);
       const uint8_t* cs = fb.sample_color.data() + 4 * p * size_t(n);
       uint8_t* out = fb.color.data() + 4 * p;
@@ -34,17 +34,29 @@ void resolve_rect(Framebuffer& fb, int x0, int x1, int y0, int y1) {
         std::memcpy(out, cs, 4);
         continue;
       }
+      if (!srgb) {
+        for (int c = 0; c < 4; ++c) {
+          int sum = 0;
+          for (int s = 0; s < n; ++s) sum += cs[4 * s + c];
+          out[c] = uint8_t((sum + n / 2) / n);
+        }
+        continue;
+      }
+      // Premultiplied sums: an opaque sample weighs 1 exactly.
       float r = 0.0f, g = 0.0f, b = 0.0f, a = 0.0f;
       for (int s = 0; s < n; ++s) {
-        r += decode[cs[4 * s]];
-        g += decode[cs[4 * s + 1]];
-        b += decode[cs[4 * s + 2]];
-        a += float(cs[4 * s + 3]);
+        const uint8_t* c = cs + 4 * s;
+        const float w = c[3] == 255 ? 1.0f : float(c[3]) * (1.0f / 255.0f);
+        r += decode[c[0]] * w;
+        g += decode[c[1]] * w;
+        b += decode[c[2]] * w;
+        a += w;
       }
-      out[0] = encode_srgb8(r * inv_n);
-      out[1] = encode_srgb8(g * inv_n);
-      out[2] = encode_srgb8(b * inv_n);
-      out[3] = encode_unorm8(a * inv_n * (1.0f / 255.0f));
+      const float k = a > 0.0f ? 1.0f / a : 0.0f;
+      out[0] = encode_srgb8(r * k);
+      out[1] = encode_srgb8(g * k);
+      out[2] = encode_srgb8(b * k);
+      out[3] = encode_unorm8(a * inv_n);
     }
   }
 }

@@ -196,16 +196,14 @@ void for_each_covered_pixel(const FrameContext& fc, const SetupTriangle& t, int 
   }
 }
 
-// The box-filter resolve of rows [row_begin, row_end) into Framebuffer::color:
-// each channel's samples decoded to linear light (alpha is linear already),
-// averaged, encoded again. A pixel whose samples are all equal keeps their
-// value exactly.
-void resolve_rows(Framebuffer& fb, int row_begin, int row_end);
-
-// The same resolve for the pixels x in [x0, x1) of rows [y0, y1) (the fast
-// path resolves each tile on its own thread); resolve_rows is resolve_rect
-// over whole rows.
-void resolve_rect(Framebuffer& fb, int x0, int x1, int y0, int y1);
+// The box-filter resolve of rows [row_begin, row_end) into Framebuffer::color.
+// With `srgb` (every shading mode but the normal and depth views, whose
+// bytes are not sRGB-encoded), each sample's colour is decoded to linear
+// light, weighted by its alpha (premultiplied: a transparent background
+// pulls no colour into an edge), averaged and encoded again; alpha is the
+// mean alpha. Without it the bytes are averaged as they are. A pixel whose
+// samples are all equal keeps their value exactly.
+void resolve_rows(Framebuffer& fb, int row_begin, int row_end, bool srgb);
 
 // Sets fc's sample fields for `samples` per pixel (1: the centre).
 void set_sample_pattern(FrameContext& fc, int samples, bool sample_shading);

@@ -379,9 +379,11 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   if (samples > 1) {
     const int bands = (options.height + kBandRows - 1) / kBandRows;
     const int resolve_threads = std::max(1, std::min(threads, bands));
+    // The normal and depth views hold bytes that are not sRGB-encoded.
+    const bool srgb = options.shading != Shading::kNormal && options.shading != Shading::kDepth;
     im.pool.run(resolve_threads, [&](int k) {
       for (int b = k; b < bands; b += resolve_threads)
-        resolve_rows(fb, b * kBandRows, std::min(options.height, b * kBandRows + kBandRows));
+        resolve_rows(fb, b * kBandRows, std::min(options.height, b * kBandRows + kBandRows), srgb);
     });
   }
   if (options.shading == Shading::kDepth) write_depth_view(fb);

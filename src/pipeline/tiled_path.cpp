@@ -540,7 +540,7 @@ void msaa_block_batched(const FrameContext& fc, const SetupTriangle& t, const Sh
       const float w = 1.0f / t.inv_w.at(dx, dy);
       float qu = t.var[kVarUv].at(dx, dy), qv = t.var[kVarUv + 1].at(dx, dy);
       if (fc.perspective) qu *= w, qv *= w;
-      const UvFrame f = uv_frame(fc, t, x, y, glm::vec2(qu, qv));
+      const UvFrame f = shading_uv_frame(fc, t, x, y, glm::vec2(qu, qv));
       ts.u[points] = f.uv.x;
       ts.v[points] = f.uv.y;
       ts.dudx[points] = f.dx.x;

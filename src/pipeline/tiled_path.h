@@ -43,7 +43,7 @@ class TiledPath {
   // process_pixel_msaa (or, for the materials raster() batch-shades, the
   // same per-pixel steps with the shader run in SIMD over a block), which
   // count into `counters`. The resolve into fb.color is left to the caller
-  // (resolve_rows / resolve_rect), after anything else drawn into the samples.
+  // (resolve_rows), after anything else drawn into the samples.
   void raster_msaa(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int threads,
                    ThreadPool& pool, std::vector<ThreadCounters>& counters, bool clear_zbuffer);
 

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -332,6 +333,71 @@ TEST_F(CliTest, StatsNamePathAndSimdTarget) {
   // checks the --frames line alone).
   const RunResult quiet = run("render --resolution 32,18 --output " + path("d.png"));
   EXPECT_EQ(quiet.out, "") << quiet.out;
+}
+
+// ---- MSAA / SSAA (issue 5) ------------------------------------------------------
+
+// The number after `key` in a --stats line, or -1.
+long long stat_value(const std::string& out, const std::string& key) {
+  const size_t at = out.find(" " + key + "=");
+  if (at == std::string::npos) return -1;
+  return std::atoll(out.c_str() + at + key.size() + 2);
+}
+
+// Sample counts other than 1, 2, 4, 8 and 16 are usage errors that name the
+// flag, before any file is written.
+TEST_F(CliTest, BadSampleCountsAreUsageErrors) {
+  for (const std::string args : {"--msaa 3", "--msaa 0", "--msaa 32", "--msaa x", "--ssaa 0", "--ssaa 5"}) {
+    const RunResult r = run("render --resolution 32,18 " + args + " --output " + path("out.png"));
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.out;
+    EXPECT_NE(r.out.find("catmull: error:"), std::string::npos) << args << ": " << r.out;
+    EXPECT_NE(r.out.find(args.substr(0, 6)), std::string::npos) << args << ": the message names the flag: " << r.out;
+  }
+  expect_no_outputs();
+}
+
+// MSAA and SSAA together are refused.
+TEST_F(CliTest, MsaaWithSsaaIsUsageError) {
+  for (const std::string args : {"--msaa 4 --ssaa 4", "--ssaa 2 --msaa 8"}) {
+    const RunResult r = run("render --resolution 32,18 " + args + " --output " + path("out.png"));
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.out;
+    EXPECT_NE(r.out.find("catmull: error:"), std::string::npos) << args << ": " << r.out;
+    EXPECT_NE(r.out.find("--msaa"), std::string::npos) << args << ": " << r.out;
+    EXPECT_NE(r.out.find("--ssaa"), std::string::npos) << args << ": " << r.out;
+  }
+  expect_no_outputs();
+  // One of them at 1 is no conflict.
+  const RunResult ok = run("render --resolution 32,18 --msaa 1 --ssaa 4 --output " + path("ok.png"));
+  EXPECT_EQ(ok.exit_code, 0) << ok.out;
+}
+
+// --stats reports the sample count and the shader invocations: under 4x
+// MSAA one run per pixel per triangle (at least the 1x count; more where
+// edges cross pixels: about twice as many at 96x54, where the teapot's
+// triangles are about a pixel each), under 4x SSAA
+// about four times the 1x count, and never fewer than under MSAA (the same
+// samples pass the depth test).
+TEST_F(CliTest, StatsReportSamplesAndShaderInvocations) {
+  const RunResult one = run("render --resolution 96,54 --stats --output " + path("one.png"));
+  ASSERT_EQ(one.exit_code, 0) << one.out;
+  EXPECT_EQ(stat_value(one.out, "samples"), 1) << one.out;
+  const long long base = stat_value(one.out, "shader_invocations");
+  ASSERT_GT(base, 1000) << one.out;
+  const RunResult msaa = run("render --resolution 96,54 --msaa 4 --stats --output " + path("msaa.png"));
+  ASSERT_EQ(msaa.exit_code, 0) << msaa.out;
+  EXPECT_NE(msaa.out.find(" samples=4 "), std::string::npos) << msaa.out;
+  EXPECT_NE(msaa.out.find(" shader_invocations="), std::string::npos) << msaa.out;
+  const long long m = stat_value(msaa.out, "shader_invocations");
+  EXPECT_GE(m, base) << msaa.out;
+  const RunResult ssaa = run("render --resolution 96,54 --ssaa 4 --stats --output " + path("ssaa.png"));
+  ASSERT_EQ(ssaa.exit_code, 0) << ssaa.out;
+  EXPECT_NE(ssaa.out.find(" samples=4 "), std::string::npos) << ssaa.out;
+  const long long s = stat_value(ssaa.out, "shader_invocations");
+  EXPECT_GT(s, base * 3) << ssaa.out;
+  EXPECT_LT(s, base * 5) << ssaa.out;
+  EXPECT_GT(s, m) << ssaa.out;
+  // Anti-aliasing changes the picture.
+  EXPECT_FALSE(slurp(path("one.png")) == slurp(path("msaa.png")));
 }
 
 }  // namespace
