@@ -1744,3 +1744,37 @@ TEST(FastPathMsaa, SampleCountChangesAcrossFrames) {
 
 }  // namespace
 }  // namespace catmull
+
+// ---- transparency ------------------------------------------------------------
+
+namespace catmull {
+namespace {
+
+// Blending on the fast path (opaque tiles, then the transparent pass or,
+// unsorted, blending inside the tiles) equals the reference on every SIMD
+// target and thread count: the textured front wall as BLEND over the
+// opaque back wall, and the built-in scene with every mesh transparent.
+TEST(FastPathTransparency, EveryModeAtOneAndFourSamples) {
+  const Scene walls = make_masked_walls(AlphaMode::kBlend);
+  const Scene builtin = make_builtin_scene();
+  for (Transparency mode : {Transparency::kOit, Transparency::kSorted, Transparency::kUnsorted}) {
+    for (int samples : {1, 4}) {
+      RenderOptions o = multisampled(131, 77, SampleMode{samples, false}, samples == 1 ? kAovAll : kAovId);
+      o.transparency = mode;
+      const std::string label = "walls transparency " + std::to_string(int(mode)) + " msaa " + std::to_string(samples);
+      const Reference ref = check_fast_path(walls, test::soup_camera(), o, label);
+      ASSERT_TRUE(ref.ok);
+      EXPECT_GT(ref.stats.fragments_shaded, uint64_t(1000)) << label;
+      if (mode == Transparency::kOit) {
+        EXPECT_GT(ref.stats.oit_fragments, uint64_t(1000)) << label;
+      }
+      RenderOptions b = multisampled(97, 55, SampleMode{samples, false}, kAovNone);
+      b.transparency = mode;
+      b.blend = samples == 1 ? BlendMode::kAdditive : BlendMode::kAlpha;
+      ASSERT_TRUE(check_fast_path(builtin, *builtin.camera, b, "builtin " + label).ok);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace catmull

@@ -89,5 +89,27 @@ TEST(Allocation, CounterSeesAllocations) {
   EXPECT_GE(g_allocations.load() - before, 2);
 }
 
+// Transparent surfaces: the A-buffer's lists, the sorted order and the
+// band scratch are kept too.
+TEST(Allocation, SecondTransparentFrameAllocatesNothing) {
+  const Scene scene = make_builtin_scene();
+  for (RenderPath path : {RenderPath::kFast, RenderPath::kReference}) {
+    for (Transparency mode : {Transparency::kOit, Transparency::kSorted}) {
+      for (int msaa : {1, 4}) {
+        RenderOptions o;
+        o.width = 200;
+        o.height = 113;
+        o.path = path;
+        o.threads = 2;
+        o.msaa = msaa;
+        o.transparency = mode;
+        o.blend = BlendMode::kAlpha;
+        EXPECT_EQ(allocations_of_second_frame(scene, *scene.camera, o), 0)
+            << "path " << int(path) << " mode " << int(mode) << " msaa " << msaa;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace catmull
