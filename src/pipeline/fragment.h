@@ -115,6 +115,9 @@ inline float interpolate_varyings(const FrameContext& fc, const SetupTriangle& t
     const float q = t.var[k].at(dx, dy);
     var[k] = fc.perspective ? q * w : q;
   }
+  if (t.constant_color && (fc.varying_mask & (1u << kVarColor))) {
+    for (int k = kVarColor; k < kVarColor + 4; ++k) var[k] = t.var[k].v0;
+  }
   return w;
 }
 

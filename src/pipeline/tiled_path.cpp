@@ -55,6 +55,22 @@ inline int64_t edge_max(int64_t e0, int64_t a, int64_t b, int w, int h) {
   return e0 + std::max<int64_t>(0, a * w) + std::max<int64_t>(0, b * h);
 }
 
+// False when triangle r covers no point of the pixels [x0, x1) x [y0, y1)
+// (so no sample of any pattern): one of its edges is negative over the
+// whole rectangle, corners included. Exact int64 (limits.h).
+inline bool edges_reach(const BinRecord& r, int x0, int y0, int x1, int y1) {
+  const int64_t px0 = int64_t(x0) * kSubpixelScale, px1 = int64_t(x1) * kSubpixelScale;
+  const int64_t py0 = int64_t(y0) * kSubpixelScale, py1 = int64_t(y1) * kSubpixelScale;
+  for (int k = 0; k < 3; ++k) {
+    const int k1 = k == 2 ? 0 : k + 1;
+    const int64_t dx = int64_t(r.x[k1]) - r.x[k], dy = int64_t(r.y[k1]) - r.y[k];
+    // E = dx (py - ya) - dy (px - xa) at the corner that maximises it.
+    const int64_t e = dx * ((dx > 0 ? py1 : py0) - r.y[k]) - dy * ((dy > 0 ? px0 : px1) - r.x[k]);
+    if (e < 0) return false;
+  }
+  return true;
+}
+
 // Bits set in m (std::popcount compiles to a library call on baseline x86-64).
 inline int bit_count(uint64_t m) {
   m = m - ((m >> 1) & 0x5555555555555555ull);
@@ -140,6 +156,23 @@ void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, i
   tiles_y_ = (height + kTileSize - 1) / kTileSize;
   const size_t tiles = size_t(tiles_x_) * size_t(tiles_y_);
   const int n = int(chunks.size());
+  // fn(tile index) for every tile of r's bounding box that its edges reach
+  // (a triangle over more than two tiles is tested tile by tile: a large
+  // one is not binned, and then walked block by block, where it covers
+  // nothing). The count and the fill below make the same calls.
+  auto for_each_touched_tile = [&](const BinRecord& r, auto&& fn) {
+    const int tx_lo = r.min_x / kTileSize, tx_hi = r.max_x / kTileSize;
+    const int ty_lo = r.min_y / kTileSize, ty_hi = r.max_y / kTileSize;
+    const bool test = (tx_hi - tx_lo) + (ty_hi - ty_lo) >= 2;
+    for (int ty = ty_lo; ty <= ty_hi; ++ty) {
+      for (int tx = tx_lo; tx <= tx_hi; ++tx) {
+        if (test && !edges_reach(r, tx * kTileSize, ty * kTileSize, std::min(width, (tx + 1) * kTileSize),
+                                 std::min(height, (ty + 1) * kTileSize)))
+          continue;
+        fn(size_t(ty) * size_t(tiles_x_) + size_t(tx));
+      }
+    }
+  };
   pool.run(threads, [&](int k) {
     for (int c = k; c < n; c += threads) {
       FrontEndChunk& ch = chunks[size_t(c)];
@@ -162,9 +195,7 @@ void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, i
         r.mesh = t.mesh;
         r.index = i;
         r.unused = 0;
-        for (int ty = t.min_y / kTileSize; ty <= t.max_y / kTileSize; ++ty)
-          for (int tx = t.min_x / kTileSize; tx <= t.max_x / kTileSize; ++tx)
-            ++ch.bin_start[size_t(ty) * size_t(tiles_x_) + size_t(tx) + 1];
+        for_each_touched_tile(r, [&](size_t b) { ++ch.bin_start[b + 1]; });
       }
       for (size_t b = 0; b < tiles; ++b) ch.bin_start[b + 1] += ch.bin_start[b];
       ch.bin_items.resize(ch.bin_start[tiles]);
@@ -172,9 +203,7 @@ void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, i
       for (size_t b = tiles; b > 0; --b) ch.bin_start[b] = ch.bin_start[b - 1];
       ch.bin_start[0] = 0;
       for (const BinRecord& r : ch.records) {
-        for (int ty = r.min_y / kTileSize; ty <= r.max_y / kTileSize; ++ty)
-          for (int tx = r.min_x / kTileSize; tx <= r.max_x / kTileSize; ++tx)
-            ch.bin_items[ch.bin_start[size_t(ty) * size_t(tiles_x_) + size_t(tx) + 1]++] = r;
+        for_each_touched_tile(r, [&](size_t b) { ch.bin_items[ch.bin_start[b + 1]++] = r; });
       }
     }
   });
@@ -204,10 +233,11 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
   const int nby = (th + kBlockSize - 1) / kBlockSize;
 
   // Clear the tile's part of every target (prepare_framebuffer only sized them).
+  uint32_t clear_row[kTileSize];
+  std::fill(std::begin(clear_row), std::end(clear_row), fc.clear_color);
   for (int y = ty0; y < ty0 + th; ++y) {
     const size_t row = size_t(y) * size_t(width_) + size_t(tx0);
-    uint8_t* c = fb.color.data() + 4 * row;
-    for (int x = 0; x < tw; ++x) std::memcpy(c + 4 * x, &fc.clear_color, 4);
+    std::memcpy(fb.color.data() + 4 * row, clear_row, 4 * size_t(tw));
     if (!fb.depth.empty()) std::fill_n(fb.depth.data() + row, tw, 0.0f);
     if (!fb.id.empty()) std::fill_n(fb.id.data() + row, tw, kNoTriangle);
     if (!fb.bary.empty()) std::fill_n(fb.bary.data() + 2 * row, 2 * tw, 0.0f);
@@ -458,12 +488,12 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
     }
   }
 
-  // Depths back to the framebuffer, row by row.
+  // Depths back to the framebuffer, row by row, eight at a time (a block's row).
   for (int y = 0; y < th; ++y) {
     float* row = fb.zbuffer.data() + size_t(ty0 + y) * size_t(width_) + size_t(tx0);
-    const int by = y / kBlockSize, r = y % kBlockSize;
-    for (int x = 0; x < tw; ++x)
-      row[x] = ts.z[size_t(by * kTileBlocks + x / kBlockSize) * kBlockPixels + size_t(r * kBlockSize + x % kBlockSize)];
+    const float* src = ts.z + size_t(y / kBlockSize) * kTileBlocks * kBlockPixels + size_t(y % kBlockSize) * kBlockSize;
+    for (int x = 0; x < tw; x += kBlockSize)
+      std::memcpy(row + x, src + size_t(x / kBlockSize) * kBlockPixels, sizeof(float) * size_t(std::min(kBlockSize, tw - x)));
   }
 }
 

@@ -136,7 +136,20 @@ void setup_planes(const SnappedVertex s_in[3], const ClipVertex* const v_in[3], 
   const float r[3] = {s[0]->r, s[1]->r, s[2]->r};
   out.inv_w = make_plane(r, dx1, dy1, dx2, dy2, inv_det);
   const bool perspective = params.interpolation == Interpolation::kPerspective;
-  for (uint32_t mask = params.varying_mask & ((1u << kNumVaryings) - 1); mask; mask &= mask - 1) {
+  uint32_t varyings = params.varying_mask & ((1u << kNumVaryings) - 1);
+  constexpr uint32_t kColorSlots = 0xFu << kVarColor;
+  out.constant_color = false;
+  if ((varyings & kColorSlots) == kColorSlots) {
+    bool same = true;
+    for (int k = kVarColor; k < kVarColor + 4; ++k)
+      same &= v[0]->var[k] == v[1]->var[k] && v[0]->var[k] == v[2]->var[k];
+    if (same) {
+      out.constant_color = true;
+      for (int k = kVarColor; k < kVarColor + 4; ++k) out.var[k] = Plane{v[0]->var[k], 0.0f, 0.0f};
+      varyings &= ~kColorSlots;
+    }
+  }
+  for (uint32_t mask = varyings; mask; mask &= mask - 1) {
     const int k = __builtin_ctz(mask);
     float q[3];
     for (int i = 0; i < 3; ++i) q[i] = perspective ? v[i]->var[k] * s[i]->r : v[i]->var[k];

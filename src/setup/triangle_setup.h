@@ -59,6 +59,11 @@ struct SetupTriangle : TriangleGeometry {
   Plane inv_w;        // 1 / w_clip
   Plane var[kNumVaryings];  // varying / w (perspective) or varying (affine)
   glm::vec4 flat_color;     // Shading::kFlat only: linear RGBA
+  // The four colour varyings are equal at the three corners (a material
+  // colour, a one-colour mesh): their planes are (c, 0, 0) and every path
+  // reads c as it is, without the perspective divide, so a constant colour
+  // stays exactly constant (and costs no interpolation).
+  bool constant_color;
 };
 
 struct SetupParams {

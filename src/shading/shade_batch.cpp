@@ -224,7 +224,9 @@ HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy, const Tex& 
                 EncodeUnorm(d, hn::Add(hn::Mul(nrm.y, half), half)),
                 EncodeUnorm(d, hn::Add(hn::Mul(nrm.z, half), half)));
   } else {
-    V3 rgb = {var(kVarColor), var(kVarColor + 1), var(kVarColor + 2)};
+    V3 rgb = t.constant_color ? V3{hn::Set(d, t.var[kVarColor].v0), hn::Set(d, t.var[kVarColor + 1].v0),
+                                   hn::Set(d, t.var[kVarColor + 2].v0)}
+                              : V3{var(kVarColor), var(kVarColor + 1), var(kVarColor + 2)};
     if constexpr (std::is_same_v<Tex, TexV>) {
       rgb = {hn::Mul(rgb.x, tex.r), hn::Mul(rgb.y, tex.g), hn::Mul(rgb.z, tex.b)};
     }
@@ -547,15 +549,22 @@ const SrgbTables& srgb_tables() {
   return tables;
 }
 
-// The built-in modes without varyings: kFlat, and those shade_fragment
-// paints black, as one colour.
+// The batches that are one colour: the built-in modes without varyings
+// (kFlat, and those shade_fragment paints black), and kUnlit / kGouraud of a
+// triangle whose colour is constant (SetupTriangle::constant_color) with no
+// texture multiplier.
 bool constant_colour(const ShadeBatch& b, const Lighting& lighting, uint32_t& px) {
-  if (b.mode == Shading::kUnlit || b.mode == Shading::kGouraud || b.mode == Shading::kBlinn ||
-      b.mode == Shading::kPhong || b.mode == Shading::kNormal)
+  const SetupTriangle& t = *b.tri;
+  float var[kNumVaryings] = {};
+  glm::vec4 base(0.0f);
+  if (b.mode == Shading::kUnlit || b.mode == Shading::kGouraud) {
+    if (!t.constant_color || b.tex_r) return false;
+    base = glm::vec4(t.var[kVarColor].v0, t.var[kVarColor + 1].v0, t.var[kVarColor + 2].v0, t.var[kVarColor + 3].v0);
+  } else if (b.mode == Shading::kBlinn || b.mode == Shading::kPhong || b.mode == Shading::kNormal) {
     return false;
-  const float var[kNumVaryings] = {};
+  }
   uint8_t out[4];
-  shade_fragment(b.mode, var, glm::vec4(0.0f), b.tri->back_facing, b.tri->flat_color, lighting, out);
+  shade_fragment(b.mode, var, base, t.back_facing, t.flat_color, lighting, out);
   std::memcpy(&px, out, 4);
   return true;
 }
