@@ -207,6 +207,17 @@ void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, i
       }
     }
   });
+  // Tiles are dealt busiest first (most binned triangles; ties in index
+  // order), so that a heavy tile taken last does not leave the other
+  // threads idle. Which thread renders a tile never changes its pixels.
+  tile_cost_.assign(tiles, 0);
+  for (const FrontEndChunk& ch : chunks)
+    for (size_t b = 0; b < tiles; ++b) tile_cost_[b] += ch.bin_start[b + 1] - ch.bin_start[b];
+  tile_order_.resize(tiles);
+  for (size_t b = 0; b < tiles; ++b) tile_order_[b] = uint32_t(b);
+  std::sort(tile_order_.begin(), tile_order_.end(), [&](uint32_t a, uint32_t b) {
+    return tile_cost_[a] != tile_cost_[b] ? tile_cost_[a] > tile_cost_[b] : a < b;
+  });
 }
 
 void TiledPath::raster(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int threads,
@@ -216,8 +227,8 @@ void TiledPath::raster(const FrameContext& fc, const std::vector<FrontEndChunk>&
   const int tiles = tiles_x_ * tiles_y_;
   pool.run(threads, [&](int k) {
     TileState& ts = *states_[size_t(k)];
-    for (int tile = next_tile_.fetch_add(1); tile < tiles; tile = next_tile_.fetch_add(1))
-      raster_tile(fc, chunks, tile, ts, counters[size_t(k)]);
+    for (int i = next_tile_.fetch_add(1); i < tiles; i = next_tile_.fetch_add(1))
+      raster_tile(fc, chunks, int(tile_order_[size_t(i)]), ts, counters[size_t(k)]);
   });
 }
 
@@ -629,8 +640,8 @@ void TiledPath::raster_msaa(const FrameContext& fc, const std::vector<FrontEndCh
   const int tiles = tiles_x_ * tiles_y_;
   pool.run(threads, [&](int k) {
     TileState& ts = *states_[size_t(k)];
-    for (int tile = next_tile_.fetch_add(1); tile < tiles; tile = next_tile_.fetch_add(1))
-      raster_msaa_tile(fc, chunks, tile, clear_zbuffer, ts, counters[size_t(k)]);
+    for (int i = next_tile_.fetch_add(1); i < tiles; i = next_tile_.fetch_add(1))
+      raster_msaa_tile(fc, chunks, int(tile_order_[size_t(i)]), clear_zbuffer, ts, counters[size_t(k)]);
   });
 }
 

@@ -58,6 +58,8 @@ class TiledPath {
   int width_ = 0, height_ = 0;
   int tiles_x_ = 0, tiles_y_ = 0;
   std::atomic<int> next_tile_{0};
+  std::vector<uint32_t> tile_cost_;   // binned triangles per tile, this frame
+  std::vector<uint32_t> tile_order_;  // tiles in the order threads take them
   std::vector<std::unique_ptr<TileState>> states_;  // one per thread, reused
 };
 
