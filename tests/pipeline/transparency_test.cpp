@@ -9,12 +9,15 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <numeric>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "catmull/catmull.h"
+#include "catmull/io/model.h"
 #include "shading/shading.h"
 
 namespace catmull {
@@ -333,6 +336,31 @@ TEST(Transparency, BlendOptionMakesEveryMeshTransparent) {
   size_t brighter = 0;
   for (size_t p = 0; p < added.pixel_count(); ++p) brighter += added.color[4 * p] > opaque.color[4 * p];
   EXPECT_GT(brighter, size_t(kWidth * kHeight / 4));
+}
+
+TEST(Transparency, ImportedBlendMaterialIsBlended) {
+  // A glTF alphaMode BLEND material, as assimp imports it: an OBJ whose
+  // material has dissolve d < 1 (glTF BLEND comes through the same
+  // AlphaMode). A red quad at half opacity over nothing: half the background.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "catmull_transparency_test";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "glass.mtl") << "newmtl glass\nKd 1 0 0\nd 0.5\n";
+  std::ofstream(dir / "glass.obj") << "mtllib glass.mtl\nv -2 -2 0\nv 2 -2 0\nv 2 2 0\nv -2 2 0\n"
+                                      "usemtl glass\nf 1 2 3 4\n";
+  auto imported = io::load_model((dir / "glass.obj").string());
+  ASSERT_TRUE(imported.ok()) << imported.error().message;
+  Scene& scene = imported.value().scene;
+  ASSERT_EQ(scene.meshes.size(), 1u);
+  EXPECT_EQ(scene.meshes[0].material.alpha_mode, AlphaMode::kBlend);
+  RenderOptions o = base_options();
+  o.background = glm::vec4(0.0f, 0.0f, 1.0f, 1.0f);
+  const Framebuffer fb = render(scene, o);
+  const size_t p = size_t(kHeight / 2) * kWidth + kWidth / 2;
+  // Linear (0.5, 0, 0.5) whatever the shading's exact base: red and blue both show.
+  EXPECT_GT(int(fb.color[4 * p]), 100);
+  EXPECT_GT(int(fb.color[4 * p + 2]), 100);
+  EXPECT_EQ(int(fb.color[4 * p + 1]), 0);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Transparency, SecondFrameReusesTheLists) {
