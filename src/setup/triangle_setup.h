@@ -63,7 +63,7 @@ struct SetupTriangle : TriangleGeometry {
   // colour, a one-colour mesh): their planes are (c, 0, 0) and every path
   // reads c as it is, without the perspective divide, so a constant colour
   // stays exactly constant (and costs no interpolation).
-  bool constant_color;
+  bool constant_color = false;
 };
 
 struct SetupParams {

@@ -312,7 +312,8 @@ TEST(ShadeBatch, TexturedMatchesScalarOnEveryTargetAffine) {
 // (0.5, 4, 0) is (0.25, 1, 0) -> sRGB (137, 255, 0) on every target, and a
 // NaN multiplier gives 0 like a NaN colour.
 TEST(ShadeBatch, TexturedUnlitByHand) {
-  SetupTriangle tri{};
+  SetupTriangle tri;  // (its constructor leaves the fields to setup: set what is read)
+  tri.back_facing = false;
   tri.inv_w = Plane{1.0f, 0.0f, 0.0f};
   tri.var[kVarColor] = Plane{0.5f, 0.0f, 0.0f};
   tri.var[kVarColor + 1] = Plane{0.25f, 0.0f, 0.0f};
@@ -662,7 +663,8 @@ TEST(ShadeBatch, SrgbEncodeMatchesAtEveryThreshold) {
     dy[i] = values[2 * i + 1];
   }
 
-  SetupTriangle tri{};
+  SetupTriangle tri;  // (its constructor leaves the fields to setup: set what is read)
+  tri.back_facing = false;
   tri.inv_w = Plane{1.0f, 0.0f, 0.0f};
   tri.var[kVarColor] = Plane{0.0f, 1.0f, 0.0f};      // red = dx
   tri.var[kVarColor + 1] = Plane{0.0f, 0.0f, 1.0f};  // green = dy
