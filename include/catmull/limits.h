@@ -14,6 +14,10 @@ inline constexpr int kSubpixelHalf = kSubpixelScale / 2;        // sample at pix
 // Largest accepted image side, in pixels. Larger requests are refused before
 // anything is allocated.
 inline constexpr int kMaxImageSide = 16384;
+// Largest number of samples an image may hold (width x height x MSAA or
+// SSAA samples): per-sample colour and depth take 8 bytes each, so this
+// bounds them at 2 GiB. Larger requests are refused before allocating.
+inline constexpr int64_t kMaxImageSamples = int64_t{1} << 28;
 
 // Guard band: triangles are clipped in clip space to
 // [-kGuardBandPixels, side + kGuardBandPixels] in window x and y, never to

@@ -46,6 +46,10 @@ Result<void> validate(const RenderOptions& o, const Camera& camera) {
   if (o.msaa > 1 && o.ssaa > 1)
     return make_error("msaa and ssaa cannot both be above 1 (got msaa " + std::to_string(o.msaa) + ", ssaa " +
                       std::to_string(o.ssaa) + ")");
+  if (o.samples() > 1 && int64_t(o.width) * o.height * o.samples() > kMaxImageSamples)
+    return make_error(std::to_string(o.width) + "x" + std::to_string(o.height) + " at " +
+                      std::to_string(o.samples()) + " samples per pixel is too many samples (at most " +
+                      std::to_string(kMaxImageSamples) + ", 8 bytes each)");
   if (!o.ndc) {
     const char* problem = camera_problem(camera);
     if (*problem) return make_error(problem);

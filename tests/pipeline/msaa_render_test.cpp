@@ -532,6 +532,18 @@ TEST(MsaaOptions, BadSampleCountsAreRefusedWithAClearError) {
     ASSERT_FALSE(v) << label;
     EXPECT_EQ(v.error().message, r.error().message) << label;
   }
+  // An absurd sample total is refused before anything is allocated.
+  {
+    RenderOptions o = options_for(s, 16384, 16384);
+    o.msaa = 4;
+    const Result<RenderStats> r = renderer.render(s.scene, s.camera, o, fb);
+    ASSERT_FALSE(r);
+    EXPECT_NE(r.error().message.find("too many samples"), std::string::npos) << r.error().message;
+    o.msaa = 1;
+    o.ssaa = 16;
+    o.width = o.height = 8192;
+    EXPECT_FALSE(validate(o, s.camera));
+  }
   // The valid ones render.
   for (int n : {1, 2, 4, 8, 16}) {
     RenderOptions o = options_for(s, 32, 24);
