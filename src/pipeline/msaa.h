@@ -93,6 +93,19 @@ inline uint32_t alpha_to_coverage(const FrameContext& fc, const SetupTriangle& t
   return keep >= 32 ? ~0u : (1u << keep) - 1u;
 }
 
+// The per-sample depth test of pixel (x, y) against its stored depths zs:
+// the samples of `cover` that pass, each one's depth in z[s].
+inline uint32_t msaa_depth_test(const FrameContext& fc, const SetupTriangle& t, int x, int y, uint32_t cover,
+                                const float* zs, float z[kMaxSamples]) {
+  uint32_t pass = 0;
+  for (uint32_t m = cover; m; m &= m - 1) {
+    const int s = __builtin_ctz(m);
+    z[s] = sample_depth(t, sample_offset_x(fc, t, x, s), sample_offset_y(fc, t, y, s));
+    if (depth_passes(fc.depth_func, z[s], zs[s])) pass |= 1u << s;
+  }
+  return pass;
+}
+
 // One pixel of one triangle under MSAA or SSAA: `cover` holds the samples
 // the triangle covers (non-zero). Depth test per sample against
 // sample_zbuffer, shading, z and colour writes per sample that passed.
@@ -105,12 +118,7 @@ inline void process_pixel_msaa(const FrameContext& fc, const SetupTriangle& t, i
   uint8_t* cs = fb.sample_color.data() + 4 * p * size_t(n);
   counters.fragments += uint64_t(__builtin_popcount(cover));
   float z[kMaxSamples];
-  uint32_t pass = 0;
-  for (uint32_t m = cover; m; m &= m - 1) {
-    const int s = __builtin_ctz(m);
-    z[s] = sample_depth(t, sample_offset_x(fc, t, x, s), sample_offset_y(fc, t, y, s));
-    if (depth_passes(fc.depth_func, z[s], zs[s])) pass |= 1u << s;
-  }
+  uint32_t pass = msaa_depth_test(fc, t, x, y, cover, zs, z);
   if (pass == 0) return;
   const MaterialBinding& mat = fc.materials[t.mesh];
   const bool shade = fc.options->shading != Shading::kNone;

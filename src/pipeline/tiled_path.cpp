@@ -220,15 +220,22 @@ void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, i
   });
 }
 
-void TiledPath::raster(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int threads,
-                       ThreadPool& pool, std::vector<ThreadCounters>& counters) {
+template <class Fn>
+void TiledPath::for_each_tile(int threads, ThreadPool& pool, Fn&& fn) {
   while (int(states_.size()) < threads) states_.push_back(std::make_unique<TileState>());
   next_tile_.store(0);
   const int tiles = tiles_x_ * tiles_y_;
   pool.run(threads, [&](int k) {
     TileState& ts = *states_[size_t(k)];
     for (int i = next_tile_.fetch_add(1); i < tiles; i = next_tile_.fetch_add(1))
-      raster_tile(fc, chunks, int(tile_order_[size_t(i)]), ts, counters[size_t(k)]);
+      fn(int(tile_order_[size_t(i)]), ts, k);
+  });
+}
+
+void TiledPath::raster(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int threads,
+                       ThreadPool& pool, std::vector<ThreadCounters>& counters) {
+  for_each_tile(threads, pool, [&](int tile, TileState& ts, int k) {
+    raster_tile(fc, chunks, tile, ts, counters[size_t(k)]);
   });
 }
 
@@ -601,12 +608,7 @@ void msaa_block_batched(const FrameContext& fc, const SetupTriangle& t, const Sh
     uint8_t* cs = fb.sample_color.data() + 4 * px * size_t(n);
     counters.fragments += uint64_t(bit_count(covered));
     float z[kMaxSamples];
-    uint32_t pass = 0;
-    for (uint32_t c = covered; c; c &= c - 1) {
-      const int s = __builtin_ctz(c);
-      z[s] = sample_depth(t, sample_offset_x(fc, t, x, s), sample_offset_y(fc, t, y, s));
-      if (depth_passes(fc.depth_func, z[s], zs[s])) pass |= 1u << s;
-    }
+    const uint32_t pass = msaa_depth_test(fc, t, x, y, covered, zs, z);
     if (pass == 0) continue;
     if (write) {
       for (uint32_t c = pass; c; c &= c - 1) zs[__builtin_ctz(c)] = z[__builtin_ctz(c)];
@@ -635,13 +637,8 @@ void msaa_block_batched(const FrameContext& fc, const SetupTriangle& t, const Sh
 
 void TiledPath::raster_msaa(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int threads,
                             ThreadPool& pool, std::vector<ThreadCounters>& counters, bool clear_zbuffer) {
-  while (int(states_.size()) < threads) states_.push_back(std::make_unique<TileState>());
-  next_tile_.store(0);
-  const int tiles = tiles_x_ * tiles_y_;
-  pool.run(threads, [&](int k) {
-    TileState& ts = *states_[size_t(k)];
-    for (int i = next_tile_.fetch_add(1); i < tiles; i = next_tile_.fetch_add(1))
-      raster_msaa_tile(fc, chunks, int(tile_order_[size_t(i)]), clear_zbuffer, ts, counters[size_t(k)]);
+  for_each_tile(threads, pool, [&](int tile, TileState& ts, int k) {
+    raster_msaa_tile(fc, chunks, tile, clear_zbuffer, ts, counters[size_t(k)]);
   });
 }
 

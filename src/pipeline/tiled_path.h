@@ -55,6 +55,11 @@ class TiledPath {
   void raster_msaa_tile(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int tile,
                         bool clear_zbuffer, TileState& ts, ThreadCounters& counters) const;
 
+  // fn(tile, state, thread) for every tile, tiles dealt to `threads`
+  // threads in tile_order_, each thread with its own TileState.
+  template <class Fn>
+  void for_each_tile(int threads, ThreadPool& pool, Fn&& fn);
+
   int width_ = 0, height_ = 0;
   int tiles_x_ = 0, tiles_y_ = 0;
   std::atomic<int> next_tile_{0};
