@@ -153,9 +153,10 @@ inline void shade_color(const FrameContext& fc, const SetupTriangle& t, const fl
 
 // Everything after a passed depth test: interpolation, alpha cutoff, the z
 // write into *zslot, AOVs and shading of the sample at pixel (x, y) with
-// window depth z.
+// window depth z, its RGBA8 colour in `color` (the pixel's slot of
+// fb.color, or of a tile's copy of it).
 inline void fragment_after_depth(const FrameContext& fc, const SetupTriangle& t, int x, int y, float z,
-                                 float* zslot, ThreadCounters& counters) {
+                                 float* zslot, uint8_t* color, ThreadCounters& counters) {
   Framebuffer& fb = *fc.fb;
   const size_t p = size_t(y) * size_t(fb.width) + size_t(x);
   const float dx = offset_x(t, x);
@@ -175,7 +176,7 @@ inline void fragment_after_depth(const FrameContext& fc, const SetupTriangle& t,
     shade_color(fc, t, var, base, uv, rgba);
     float src[3];
     blend_source(rgba, src);
-    blend_rgba8(fb.color.data() + 4 * p, src, base.a, mat.blend);
+    blend_rgba8(color, src, base.a, mat.blend);
     return;
   }
   // Alpha cutoff before anything is written: a discarded fragment leaves the
@@ -207,7 +208,7 @@ inline void fragment_after_depth(const FrameContext& fc, const SetupTriangle& t,
     fb.normal[3 * p + 2] = n.z;
   }
   if (fc.options->shading == Shading::kNone) return;  // visibility only: the colour target keeps the background
-  shade_color(fc, t, var, base, uv, fb.color.data() + 4 * p);
+  shade_color(fc, t, var, base, uv, color);
 }
 
 // The AOVs of a sample that passed, for the fast path's batch shading (the
@@ -254,7 +255,7 @@ inline void process_fragment(const FrameContext& fc, const SetupTriangle& t, int
   if (!fb.overdraw.empty()) ++fb.overdraw[p];
   const float z = sample_depth(t, offset_x(t, x), offset_y(t, y));
   if (!depth_passes(fc.depth_func, z, fb.zbuffer[p])) return;
-  fragment_after_depth(fc, t, x, y, z, &fb.zbuffer[p], counters);
+  fragment_after_depth(fc, t, x, y, z, &fb.zbuffer[p], fb.color.data() + 4 * p, counters);
 }
 
 }  // namespace catmull::detail

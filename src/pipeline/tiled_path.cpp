@@ -5,6 +5,10 @@
 #include <cmath>
 #include <cstring>
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
 #include "catmull/limits.h"
 #include "pipeline/msaa.h"
 #include "raster/block_kernels.h"
@@ -125,10 +129,30 @@ inline bool hiz_rejects(DepthFunc func, DepthBounds b, float smin, float smax) {
   return false;
 }
 
+// Copies `bytes` from src to dst with non-temporal stores where dst and
+// bytes are 16-byte aligned (else memcpy). The tiles write their colour and
+// depth out once, at the end, into lines no one reads this frame: streaming
+// them skips reading each line into the cache first, which was a fifth of
+// a frame of screen-filling layers. (for_each_tile fences before the join.)
+inline void stream_copy(void* dst, const void* src, size_t bytes) {
+#if defined(__SSE2__)
+  if ((reinterpret_cast<uintptr_t>(dst) & 15) == 0 && bytes % 16 == 0) {
+    auto* d = static_cast<__m128i*>(dst);
+    const auto* s = static_cast<const uint8_t*>(src);
+    for (size_t i = 0; i < bytes / 16; ++i) _mm_stream_si128(d + i, _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + 16 * i)));
+    return;
+  }
+#endif
+  std::memcpy(dst, src, bytes);
+}
+
 }  // namespace
 
 struct TiledPath::TileState {
   alignas(64) float z[kTileSize * kTileSize];  // block-linear: block b at z + 64 b
+  // The tile's colour, row-major (kTileSize pixels a row), RGBA8: shaded
+  // here, written to fb.color once the tile is done.
+  alignas(64) uint8_t color[4 * kTileSize * kTileSize];
   float zmin[kBlocksPerTile], zmax[kBlocksPerTile];
   uint64_t valid[kBlocksPerTile];
   float tile_min = 0.0f, tile_max = 0.0f;
@@ -146,6 +170,36 @@ struct TiledPath::TileState {
   uint32_t target_samples[kBlockPixels];
 };
 
+void touched_tile_span(const BinRecord& r, int ty, int width, int height, int& lo, int& hi) {
+  constexpr int64_t kTileFixed = int64_t{kTileSize} * kSubpixelScale;
+  lo = r.min_x / kTileSize;
+  hi = r.max_x / kTileSize;
+  const int64_t py0 = int64_t(ty) * kTileFixed;
+  const int64_t py1 = int64_t(std::min(height, (ty + 1) * kTileSize)) * kSubpixelScale;
+  for (int k = 0; k < 3 && lo <= hi; ++k) {
+    const int k1 = k == 2 ? 0 : k + 1;
+    const int64_t dx = int64_t(r.x[k1]) - r.x[k], dy = int64_t(r.y[k1]) - r.y[k];
+    // E at the tile corner that maximises it (edges_reach), y part first.
+    const int64_t ey = dx * ((dx > 0 ? py1 : py0) - r.y[k]);
+    if (dy > 0) {
+      // Corner x = tx * kTileFixed: ey - dy (tx kTileFixed - xa) >= 0.
+      const int64_t q = floor_div64(ey + dy * r.x[k], dy * kTileFixed);  // |q| < 2^35: clamped before narrowing
+      hi = int(std::clamp<int64_t>(q, int64_t(lo) - 1, hi));
+    } else if (dy < 0) {
+      // Corner x = (tx + 1) kTileFixed (the last column's is clipped to the
+      // image, smaller: tested exactly below): ey - dy ((tx + 1) kTileFixed - xa) >= 0.
+      const int64_t q = ceil_div64(-dy * r.x[k] - ey, -dy * kTileFixed) - 1;
+      lo = int(std::clamp<int64_t>(q, lo, int64_t(hi) + 1));
+    } else if (ey < 0) {
+      hi = lo - 1;
+    }
+  }
+  const int last = (width - 1) / kTileSize;
+  if (lo <= hi && hi == last && (last + 1) * kTileSize > width &&
+      !edges_reach(r, last * kTileSize, ty * kTileSize, width, std::min(height, (ty + 1) * kTileSize)))
+    --hi;
+}
+
 TiledPath::TiledPath() = default;
 TiledPath::~TiledPath() = default;
 
@@ -157,20 +211,17 @@ void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, i
   const size_t tiles = size_t(tiles_x_) * size_t(tiles_y_);
   const int n = int(chunks.size());
   // fn(tile index) for every tile of r's bounding box that its edges reach
-  // (a triangle over more than two tiles is tested tile by tile: a large
-  // one is not binned, and then walked block by block, where it covers
-  // nothing). The count and the fill below make the same calls.
+  // (for a triangle over more than two tiles, touched_tile_span row by row:
+  // a large one is not binned, and then walked block by block, where it
+  // covers nothing). The count and the fill below make the same calls.
   auto for_each_touched_tile = [&](const BinRecord& r, auto&& fn) {
     const int tx_lo = r.min_x / kTileSize, tx_hi = r.max_x / kTileSize;
     const int ty_lo = r.min_y / kTileSize, ty_hi = r.max_y / kTileSize;
     const bool test = (tx_hi - tx_lo) + (ty_hi - ty_lo) >= 2;
     for (int ty = ty_lo; ty <= ty_hi; ++ty) {
-      for (int tx = tx_lo; tx <= tx_hi; ++tx) {
-        if (test && !edges_reach(r, tx * kTileSize, ty * kTileSize, std::min(width, (tx + 1) * kTileSize),
-                                 std::min(height, (ty + 1) * kTileSize)))
-          continue;
-        fn(size_t(ty) * size_t(tiles_x_) + size_t(tx));
-      }
+      int lo = tx_lo, hi = tx_hi;
+      if (test) touched_tile_span(r, ty, width, height, lo, hi);
+      for (int tx = lo; tx <= hi; ++tx) fn(size_t(ty) * size_t(tiles_x_) + size_t(tx));
     }
   };
   pool.run(threads, [&](int k) {
@@ -229,6 +280,9 @@ void TiledPath::for_each_tile(int threads, ThreadPool& pool, Fn&& fn) {
     TileState& ts = *states_[size_t(k)];
     for (int i = next_tile_.fetch_add(1); i < tiles; i = next_tile_.fetch_add(1))
       fn(int(tile_order_[size_t(i)]), ts, k);
+#if defined(__SSE2__)
+    _mm_sfence();  // stream_copy's stores, before the join
+#endif
   });
 }
 
@@ -250,12 +304,12 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
   const int nbx = (tw + kBlockSize - 1) / kBlockSize;
   const int nby = (th + kBlockSize - 1) / kBlockSize;
 
-  // Clear the tile's part of every target (prepare_framebuffer only sized them).
+  // Clear the tile's part of every target (prepare_framebuffer only sized
+  // them); the colour and depth are kept in `ts` and written out at the end.
   uint32_t clear_row[kTileSize];
   std::fill(std::begin(clear_row), std::end(clear_row), fc.clear_color);
   for (int y = ty0; y < ty0 + th; ++y) {
     const size_t row = size_t(y) * size_t(width_) + size_t(tx0);
-    std::memcpy(fb.color.data() + 4 * row, clear_row, 4 * size_t(tw));
     if (!fb.depth.empty()) std::fill_n(fb.depth.data() + row, tw, 0.0f);
     if (!fb.id.empty()) std::fill_n(fb.id.data() + row, tw, kNoTriangle);
     if (!fb.bary.empty()) std::fill_n(fb.bary.data() + 2 * row, 2 * tw, 0.0f);
@@ -266,10 +320,18 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
   size_t total = 0;
   for (const FrontEndChunk& ch : chunks) total += ch.bin_start[size_t(tile) + 1] - ch.bin_start[size_t(tile)];
   if (total == 0) {
-    for (int y = ty0; y < ty0 + th; ++y)
-      std::fill_n(fb.zbuffer.data() + size_t(y) * size_t(width_) + size_t(tx0), tw, clear);
+    float clear_z[kTileSize];
+    std::fill(std::begin(clear_z), std::end(clear_z), clear);
+    for (int y = ty0; y < ty0 + th; ++y) {
+      const size_t row = size_t(y) * size_t(width_) + size_t(tx0);
+      stream_copy(fb.color.data() + 4 * row, clear_row, 4 * size_t(tw));
+      stream_copy(fb.zbuffer.data() + row, clear_z, sizeof(float) * size_t(tw));
+    }
     return;
   }
+  for (int y = 0; y < th; ++y) std::memcpy(ts.color + 4 * kTileSize * y, clear_row, 4 * size_t(tw));
+  // A pixel's colour slot in the tile, and a block's first row there.
+  auto color_at = [&](int x, int y) { return ts.color + 4 * (size_t(y - ty0) * kTileSize + size_t(x - tx0)); };
 
   std::fill(std::begin(ts.z), std::end(ts.z), clear);
   for (int b = 0; b < kBlocksPerTile; ++b) {
@@ -299,15 +361,18 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
       const MaterialBinding& mat = fc.materials[t.mesh];
       const PixelEdge e[3] = {pixel_edge(t, 0), pixel_edge(t, 1), pixel_edge(t, 2)};
 
-      // Whole-tile tests: every edge inside, and the tile's depth range.
-      bool tile_inside = hiz && t.min_x <= tx0 && t.max_x >= tx0 + tw - 1 && t.min_y <= ty0 &&
-                         t.max_y >= ty0 + th - 1;
-      for (int k = 0; k < 3 && tile_inside; ++k) {
-        const PixelEdge& pe = e[k];
-        const int64_t e0 = pe.e00 + pe.a * tx0 + pe.b * ty0;
-        tile_inside &= edge_min(e0, pe.a, pe.b, tw - 1, th - 1) >= 0;
-      }
-      if (tile_inside) {
+      // Blocks of the tile that the bounding box touches.
+      const int bx_lo = (std::max<int>(t.min_x, tx0) - tx0) / kBlockSize;
+      const int bx_hi = (std::min<int>(t.max_x, tx0 + tw - 1) - tx0) / kBlockSize;
+      const int by_lo = (std::max<int>(t.min_y, ty0) - ty0) / kBlockSize;
+      const int by_hi = (std::min<int>(t.max_y, ty0 + th - 1) - ty0) / kBlockSize;
+
+      // Whole-tile depth test for a triangle over several blocks: its depth
+      // range over the tile against the tile's stored range. Hidden and
+      // over the whole tile: counted and done; hidden otherwise: its blocks
+      // are walked only to count the samples it covers (hidden_in_tile).
+      bool hidden_in_tile = false;
+      if (hiz && (bx_hi - bx_lo + 1) * (by_hi - by_lo + 1) > 4) {
         if (ts.range_dirty) {
           ts.tile_min = INFINITY;
           ts.tile_max = -INFINITY;
@@ -318,17 +383,21 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             }
           ts.range_dirty = false;
         }
-        if (hiz_rejects(func, depth_bounds(t, tx0, ty0, tw - 1, th - 1), ts.tile_min, ts.tile_max)) {
-          counters.fragments += full_tile_pixels;
-          continue;
+        hidden_in_tile = hiz_rejects(func, depth_bounds(t, tx0, ty0, tw - 1, th - 1), ts.tile_min, ts.tile_max);
+        if (hidden_in_tile) {
+          bool tile_inside = t.min_x <= tx0 && t.max_x >= tx0 + tw - 1 && t.min_y <= ty0 && t.max_y >= ty0 + th - 1;
+          for (int k = 0; k < 3 && tile_inside; ++k) {
+            const PixelEdge& pe = e[k];
+            const int64_t e0 = pe.e00 + pe.a * tx0 + pe.b * ty0;
+            tile_inside &= edge_min(e0, pe.a, pe.b, tw - 1, th - 1) >= 0;
+          }
+          if (tile_inside) {
+            counters.fragments += full_tile_pixels;
+            continue;
+          }
         }
       }
 
-      // Blocks of the tile that the bounding box touches.
-      const int bx_lo = (std::max<int>(t.min_x, tx0) - tx0) / kBlockSize;
-      const int bx_hi = (std::min<int>(t.max_x, tx0 + tw - 1) - tx0) / kBlockSize;
-      const int by_lo = (std::max<int>(t.min_y, ty0) - ty0) / kBlockSize;
-      const int by_hi = (std::min<int>(t.max_y, ty0 + th - 1) - ty0) / kBlockSize;
       // Batch shading: the built-in shaders of untextured materials, or no
       // colour at all; textures, alpha cutoff and PBR go sample by sample.
       // (Transparent triangles here are Transparency::kUnsorted's: blended
@@ -376,6 +445,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
           if (crossing_count) cover &= block_coverage(crossing, crossing_count);
           if (cover == 0) continue;
           counters.fragments += uint64_t(bit_count(cover));
+          if (hidden_in_tile) continue;
           if (!fb.overdraw.empty()) {
             for (uint64_t m = cover; m; m &= m - 1) {
               const int p = std::countr_zero(m);
@@ -427,8 +497,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             if (!shade) continue;
             if (bit_count(pass) > kBlockPixels / 2) {
               // Dense: shade the block in place.
-              shade_block(sb, args.fx, args.fy, pass,
-                          fb.color.data() + 4 * (size_t(y0) * size_t(width_) + size_t(x0)), 4 * size_t(width_));
+              shade_block(sb, args.fx, args.fy, pass, color_at(x0, y0), 4 * size_t(kTileSize));
               continue;
             }
             // Sparse: compact the samples into full vectors, then scatter.
@@ -442,8 +511,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             n = 0;
             for (uint64_t m = pass; m; m &= m - 1) {
               const int p = std::countr_zero(m);
-              const size_t px = size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize);
-              std::memcpy(fb.color.data() + 4 * px, &ts.rgba[n++], 4);
+              std::memcpy(color_at(x0 + p % kBlockSize, y0 + p / kBlockSize), &ts.rgba[n++], 4);
             }
           } else if (textured) {
             if (!fb.id.empty()) {
@@ -484,15 +552,14 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             n = 0;
             for (uint64_t m = pass; m; m &= m - 1) {
               const int p = std::countr_zero(m);
-              const size_t px = size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize);
-              std::memcpy(fb.color.data() + 4 * px, &ts.rgba[n++], 4);
+              std::memcpy(color_at(x0 + p % kBlockSize, y0 + p / kBlockSize), &ts.rgba[n++], 4);
             }
           } else {
             for (uint64_t m = pass; m; m &= m - 1) {
               const int p = std::countr_zero(m);
               const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
               const float z = sample_depth(full, offset_x(full, x), offset_y(full, y));
-              fragment_after_depth(fc, full, x, y, z, zb + p, counters);
+              fragment_after_depth(fc, full, x, y, z, zb + p, color_at(x, y), counters);
             }
             if (o.depth_write) {
               block_depth_range(zb, range);
@@ -506,12 +573,16 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
     }
   }
 
-  // Depths back to the framebuffer, row by row, eight at a time (a block's row).
+  // Colour and depths back to the framebuffer, row by row (a depth row
+  // gathered from its blocks first).
   for (int y = 0; y < th; ++y) {
-    float* row = fb.zbuffer.data() + size_t(ty0 + y) * size_t(width_) + size_t(tx0);
+    const size_t row = size_t(ty0 + y) * size_t(width_) + size_t(tx0);
+    stream_copy(fb.color.data() + 4 * row, ts.color + 4 * kTileSize * size_t(y), 4 * size_t(tw));
     const float* src = ts.z + size_t(y / kBlockSize) * kTileBlocks * kBlockPixels + size_t(y % kBlockSize) * kBlockSize;
-    for (int x = 0; x < tw; x += kBlockSize)
-      std::memcpy(row + x, src + size_t(x / kBlockSize) * kBlockPixels, sizeof(float) * size_t(std::min(kBlockSize, tw - x)));
+    alignas(16) float z_row[kTileSize];
+    for (int x = 0; x < kTileSize; x += kBlockSize)
+      std::memcpy(z_row + x, src + size_t(x / kBlockSize) * kBlockPixels, sizeof(float) * kBlockSize);
+    stream_copy(fb.zbuffer.data() + row, z_row, sizeof(float) * size_t(tw));
   }
 }
 

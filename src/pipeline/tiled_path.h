@@ -20,6 +20,13 @@ namespace catmull::detail {
 
 inline constexpr int kTileSize = 64;
 
+// The tiles of tile row `ty` that triangle r reaches (edges_reach: no edge
+// negative over the whole tile, the tile clipped to the width x height
+// image), within its bounding box: [lo, hi], empty when lo > hi. Each edge
+// is linear in the tile column, so the tiles it allows form a half-line and
+// the three meet in one interval, found without testing tile by tile.
+void touched_tile_span(const BinRecord& r, int ty, int width, int height, int& lo, int& hi);
+
 class TiledPath {
  public:
   TiledPath();
