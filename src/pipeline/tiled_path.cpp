@@ -168,6 +168,12 @@ struct TiledPath::TileState {
   // first sample and the samples that passed; SSAA: the sample itself).
   uint8_t* target[kBlockPixels];
   uint32_t target_samples[kBlockPixels];
+  // raster_tile's last tile, whose colour and depths (color, z) are still
+  // to be written to *pending_fb (write_out): -1 when none. Deferred until
+  // the thread has claimed its next tile, because the claim (an atomic
+  // read-modify-write) waits for the streaming stores before it to drain.
+  int pending_tile = -1;
+  Framebuffer* pending_fb = nullptr;
 };
 
 void touched_tile_span(const BinRecord& r, int ty, int width, int height, int& lo, int& hi) {
@@ -280,6 +286,7 @@ void TiledPath::for_each_tile(int threads, ThreadPool& pool, Fn&& fn) {
     TileState& ts = *states_[size_t(k)];
     for (int i = next_tile_.fetch_add(1); i < tiles; i = next_tile_.fetch_add(1))
       fn(int(tile_order_[size_t(i)]), ts, k);
+    write_out(ts);
 #if defined(__SSE2__)
     _mm_sfence();  // stream_copy's stores, before the join
 #endif
@@ -303,6 +310,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
   const int th = std::min(kTileSize, height_ - ty0);
   const int nbx = (tw + kBlockSize - 1) / kBlockSize;
   const int nby = (th + kBlockSize - 1) / kBlockSize;
+  write_out(ts);  // the previous tile, before ts is reused
 
   // Clear the tile's part of every target (prepare_framebuffer only sized
   // them); the colour and depth are kept in `ts` and written out at the end.
@@ -420,31 +428,45 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
       sb.perspective = fc.perspective;
       sb.lighting = &fc.lighting;
 
+      // Each edge at the blocks' top-left pixels, stepped block by block
+      // (exact int64), and its smallest and largest offset over a block.
+      int64_t e_row[3], step_x[3], step_y[3], off_min[3], off_max[3];
+      for (int k = 0; k < 3; ++k) {
+        const PixelEdge& pe = e[k];
+        e_row[k] = pe.e00 + pe.a * (tx0 + bx_lo * kBlockSize) + pe.b * (ty0 + by_lo * kBlockSize);
+        step_x[k] = pe.a * kBlockSize;
+        step_y[k] = pe.b * kBlockSize;
+        off_min[k] = edge_min(0, pe.a, pe.b, kBlockSize - 1, kBlockSize - 1);
+        off_max[k] = edge_max(0, pe.a, pe.b, kBlockSize - 1, kBlockSize - 1);
+      }
       for (int by = by_lo; by <= by_hi; ++by) {
         const int y0 = ty0 + by * kBlockSize;
-        for (int bx = bx_lo; bx <= bx_hi; ++bx) {
+        int64_t e_blk[3] = {e_row[0], e_row[1], e_row[2]};
+        for (int k = 0; k < 3; ++k) e_row[k] += step_y[k];
+        for (int bx = bx_lo; bx <= bx_hi;
+             ++bx, e_blk[0] += step_x[0], e_blk[1] += step_x[1], e_blk[2] += step_x[2]) {
           const int b = by * kTileBlocks + bx;
           const int x0 = tx0 + bx * kBlockSize;
           BlockEdge crossing[3];
           int crossing_count = 0;
           bool outside = false;
-          for (const PixelEdge& pe : e) {
-            const int64_t e0 = pe.e00 + pe.a * x0 + pe.b * y0;
-            if (edge_max(e0, pe.a, pe.b, kBlockSize - 1, kBlockSize - 1) < 0) {
+          for (int k = 0; k < 3; ++k) {
+            const int64_t e0 = e_blk[k];
+            if (e0 + off_max[k] < 0) {
               outside = true;
               break;
             }
-            if (edge_min(e0, pe.a, pe.b, kBlockSize - 1, kBlockSize - 1) >= 0) continue;
+            if (e0 + off_min[k] >= 0) continue;
             // Inside iff e0 + 256 (dx jj - dy ii) >= 0, i.e.
             // dx jj - dy ii >= ceil(-e0 / 256).
             const int64_t threshold = -(e0 >> kSubpixelBits);  // ceil(-e0 / 256), exactly
-            crossing[crossing_count++] = BlockEdge{pe.dx, -pe.dy, int32_t(-threshold)};
+            crossing[crossing_count++] = BlockEdge{e[k].dx, -e[k].dy, int32_t(-threshold)};
           }
           if (outside) continue;
           uint64_t cover = ts.valid[b];
           if (crossing_count) cover &= block_coverage(crossing, crossing_count);
           if (cover == 0) continue;
-          counters.fragments += uint64_t(bit_count(cover));
+          counters.fragments += cover == ~uint64_t{0} ? uint64_t(kBlockPixels) : uint64_t(bit_count(cover));
           if (hidden_in_tile) continue;
           if (!fb.overdraw.empty()) {
             for (uint64_t m = cover; m; m &= m - 1) {
@@ -544,6 +566,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             sample_batch(*mat.base_color.texture, mat.base_color.sampler, n, ts.u, ts.v, ts.dudx, ts.dvdx, ts.dudy,
                          ts.dvdy, ts.r, ts.g, ts.b, ts.a);
             ShadeBatch tb = sb;
+            tb.constant_state = 0;  // textured: its own answer
             tb.tex_r = ts.r;
             tb.tex_g = ts.g;
             tb.tex_b = ts.b;
@@ -573,8 +596,21 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
     }
   }
 
-  // Colour and depths back to the framebuffer, row by row (a depth row
-  // gathered from its blocks first).
+  // The colour and depths go to the framebuffer when this thread has taken
+  // its next tile (write_out).
+  ts.pending_tile = tile;
+  ts.pending_fb = &fb;
+}
+
+void TiledPath::write_out(TileState& ts) const {
+  if (ts.pending_tile < 0) return;
+  Framebuffer& fb = *ts.pending_fb;
+  const int tx0 = (ts.pending_tile % tiles_x_) * kTileSize;
+  const int ty0 = (ts.pending_tile / tiles_x_) * kTileSize;
+  const int tw = std::min(kTileSize, width_ - tx0);
+  const int th = std::min(kTileSize, height_ - ty0);
+  ts.pending_tile = -1;
+  // Row by row (a depth row gathered from its blocks first).
   for (int y = 0; y < th; ++y) {
     const size_t row = size_t(ty0 + y) * size_t(width_) + size_t(tx0);
     stream_copy(fb.color.data() + 4 * row, ts.color + 4 * kTileSize * size_t(y), 4 * size_t(tw));

@@ -62,6 +62,10 @@ class TiledPath {
   void raster_msaa_tile(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int tile,
                         bool clear_zbuffer, TileState& ts, ThreadCounters& counters) const;
 
+  // Writes the colour and depths of the tile raster_tile left in ts to the
+  // framebuffer, if any.
+  void write_out(TileState& ts) const;
+
   // fn(tile, state, thread) for every tile, tiles dealt to `threads`
   // threads in tile_order_, each thread with its own TileState.
   template <class Fn>

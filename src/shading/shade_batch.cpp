@@ -569,6 +569,13 @@ bool constant_colour(const ShadeBatch& b, const Lighting& lighting, uint32_t& px
   return true;
 }
 
+// constant_colour, once per ShadeBatch (ShadeBatch::constant_state).
+bool cached_constant_colour(const ShadeBatch& b, const Lighting& lighting, uint32_t& px) {
+  if (b.constant_state == 0) b.constant_state = constant_colour(b, lighting, b.constant_px) ? 1 : 2;
+  px = b.constant_px;
+  return b.constant_state == 1;
+}
+
 BatchContext make_context(const SetupTriangle& t, const Lighting& lighting) {
   BatchContext c;
   c.tri = &t;
@@ -591,7 +598,7 @@ void shade_batch(const ShadeBatch& b, const float* dx, const float* dy, int n, u
   if (n <= 0) return;
   const Lighting& lighting = lighting_of(b);
   uint32_t px;
-  if (constant_colour(b, lighting, px)) {
+  if (cached_constant_colour(b, lighting, px)) {
     for (int i = 0; i < n; ++i) rgba[i] = px;
     return;
   }
@@ -606,7 +613,7 @@ void shade_block(const ShadeBatch& b, int32_t fx, int32_t fy, uint64_t mask, uin
   if (mask == 0) return;
   const Lighting& lighting = lighting_of(b);
   uint32_t px;
-  if (constant_colour(b, lighting, px)) {
+  if (cached_constant_colour(b, lighting, px)) {
     uint32_t row_px[8];
     for (uint32_t& q : row_px) q = px;
     for (int row = 0; row < 8; ++row) {

@@ -32,6 +32,12 @@ struct ShadeBatch {
   const float* tex_g = nullptr;
   const float* tex_b = nullptr;
   const float* tex_a = nullptr;
+  // Whether the batch is one colour, and which (constant_colour), worked
+  // out at the first block or list shaded with this ShadeBatch and kept
+  // for the others: a caller that changes tri, mode or the texture
+  // multipliers' presence resets constant_state to 0.
+  mutable int constant_state = 0;  // 0: not known yet, 1: one colour, 2: varies
+  mutable uint32_t constant_px = 0;
 };
 
 // True for the modes shade_batch implements. Textured or PBR materials go
