@@ -44,6 +44,7 @@ add_library(catmull
   src/scene/teapot.cpp
   src/geometry/vertex_stage.cpp
   src/geometry/clip.cpp
+  src/geometry/vertex_batch.cpp
   src/setup/triangle_setup.cpp
   src/shading/shading.cpp
   src/shading/pbr.cpp

@@ -3,14 +3,13 @@
 #include <algorithm>
 
 #include "catmull/camera.h"
+#include "geometry/vertex_batch.h"
 
 namespace catmull::detail {
 
 namespace {
 
-// Outcode bit for a vertex with a NaN or infinite position (input or clip
-// space): its triangles are dropped and counted.
-constexpr uint8_t kNonFinite = 0x80;
+constexpr uint8_t kNonFinite = kOutcodeNonFinite;
 
 // Base colour of a corner: vertex colour, else material, else 0.75 grey.
 glm::vec4 corner_base(const Mesh& mesh, uint32_t i) {
@@ -64,20 +63,33 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
 
   // ---- vertex stage: clip position, outcode and snapped window position of
   // every vertex, once (a vertex is shared by ~6 triangles of a mesh).
+  // Each thread takes a contiguous range of vertices, mesh by mesh: the
+  // fast path's SIMD stage (vertex_stage_simd) or the scalar one, which give
+  // the same bits; --ndc positions are clip coordinates already (w = 1).
   pool.run(threads, [&](int k) {
     const uint64_t first = split(nv, threads, k), last = split(nv, threads, k + 1);
     size_t m = size_t(std::upper_bound(vertex_base_.begin(), vertex_base_.end(), first) - vertex_base_.begin()) - 1;
-    for (uint64_t g = first; g < last; ++g) {
-      while (g >= vertex_base_[m + 1]) ++m;
-      const glm::vec3& p = scene.meshes[m].positions[g - vertex_base_[m]];
-      const glm::vec4 c = o.ndc ? glm::vec4(p, 1.0f) : transform_to_clip(f.clip_from_world, p);
-      clip_[g] = c;
-      if (!is_finite(p) || !is_finite(c)) {
-        outcode_[g] = kNonFinite;
-        continue;
+    for (uint64_t g = first; g < last; ++m) {
+      const uint64_t end = std::min(last, vertex_base_[m + 1]);
+      if (end <= g) continue;
+      const glm::vec3* p = scene.meshes[m].positions.data() + (g - vertex_base_[m]);
+      if (o.ndc) {
+        for (uint64_t i = g; i < end; ++i, ++p) {
+          const glm::vec4 c(*p, 1.0f);
+          clip_[i] = c;
+          if (!is_finite(*p)) {
+            outcode_[i] = kNonFinite;
+            continue;
+          }
+          outcode_[i] = uint8_t(clip_outcode(c, f.planes));
+          if (outcode_[i] == 0) snapped_[i] = snap_vertex(c, f.params);
+        }
+      } else if (f.simd) {
+        vertex_stage_simd(p, end - g, f.clip_from_world, f.planes, f.params, &clip_[g], &outcode_[g], &snapped_[g]);
+      } else {
+        vertex_stage_scalar(p, end - g, f.clip_from_world, f.planes, f.params, &clip_[g], &outcode_[g], &snapped_[g]);
       }
-      outcode_[g] = uint8_t(clip_outcode(c, f.planes));
-      if (outcode_[g] == 0) snapped_[g] = snap_vertex(c, f.params);
+      g = end;
     }
   });
 

@@ -59,6 +59,7 @@ struct FrontEndFrame {
   glm::mat4 eye_from_world{1.0f};
   ClipPlanes planes;
   SetupParams params;  // width, height, depth mode, interpolation, varying mask
+  bool simd = false;   // the vertex stage in SIMD (the fast path), else scalar
 };
 
 class FrontEnd {

@@ -261,6 +261,7 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   fe.params.interpolation = options.interpolation;
   fe.params.cull = options.cull;
   fe.params.varying_mask = fc.varying_mask;
+  fe.simd = fast;
   for (int s = 0; s < fc.samples; ++s) {
     fe.params.sample_lo = std::min({fe.params.sample_lo, fc.sample_x[s], fc.sample_y[s]});
     fe.params.sample_hi = std::max({fe.params.sample_hi, fc.sample_x[s], fc.sample_y[s]});

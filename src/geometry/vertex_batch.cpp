@@ -1,0 +1,186 @@
+// Highway kernel of vertex_batch.h, compiled once per SIMD target. Vertices
+// go through in groups of as many lanes as a vector of doubles has (the
+// outcodes' plane distances are double, as clip_outcode computes them), the
+// positions transposed into lanes and the results back out by plain loops.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "geometry/vertex_batch.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "catmull/camera.h"
+#include "catmull/limits.h"
+#include "geometry/vertex_batch.h"
+#include "geometry/vertex_stage.h"
+
+#ifndef CATMULL_VERTEX_BATCH_JOB
+#define CATMULL_VERTEX_BATCH_JOB
+namespace catmull::detail {
+struct VertexJob {
+  const glm::vec3* positions;
+  size_t n;
+  const float* m;  // column-major 4x4: m[4 * column + row]
+  const ClipPlanes* planes;
+  const SetupParams* params;
+  glm::vec4* clip;
+  uint8_t* outcode;
+  SnappedVertex* snapped;
+};
+
+}  // namespace catmull::detail
+#endif
+
+HWY_BEFORE_NAMESPACE();
+namespace catmull::detail {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+void VertexStage(const VertexJob& job) {
+  const hn::ScalableTag<double> dd;
+  const hn::Rebind<float, decltype(dd)> df;
+  const hn::Rebind<int32_t, decltype(dd)> di;
+  constexpr size_t kMax = HWY_MAX_BYTES / sizeof(double);
+  const size_t lanes = hn::Lanes(dd);
+  const float* m = job.m;
+  const SetupParams& p = *job.params;
+  const ClipPlanes& planes = *job.planes;
+  const float hw = float(p.width) * 0.5f;
+  const float hh = float(p.height) * 0.5f;
+  const auto one = hn::Set(df, 1.0f), half = hn::Set(df, 0.5f);
+  const auto lo = hn::Set(df, float(kMinWindowCoord)), hi = hn::Set(df, float(kMaxWindowCoord));
+  const auto scale = hn::Set(df, float(kSubpixelScale));
+
+  alignas(64) float px[kMax], py[kMax], pz[kMax];
+  alignas(64) float cx[kMax], cy[kMax], cz[kMax], cw[kMax];
+  alignas(64) float r[kMax], depth[kMax];
+  alignas(64) int32_t sx[kMax], sy[kMax], valid[kMax], finite[kMax];
+  alignas(64) double code[kMax];
+
+  for (size_t first = 0; first < job.n; first += lanes) {
+    const size_t count = std::min(lanes, job.n - first);
+    for (size_t i = 0; i < lanes; ++i) {
+      const glm::vec3 q = i < count ? job.positions[first + i] : glm::vec3(0.0f);
+      px[i] = q.x, py[i] = q.y, pz[i] = q.z;
+    }
+    const auto x = hn::Load(df, px), y = hn::Load(df, py), z = hn::Load(df, pz);
+    // transform_to_clip: ((m0 x + m1 y) + m2 z) + m3 per row.
+    auto row = [&](int i) {
+      return hn::Add(hn::Add(hn::Add(hn::Mul(hn::Set(df, m[i]), x), hn::Mul(hn::Set(df, m[4 + i]), y)),
+                             hn::Mul(hn::Set(df, m[8 + i]), z)),
+                     hn::Set(df, m[12 + i]));
+    };
+    const auto c0 = row(0), c1 = row(1), c2 = row(2), c3 = row(3);
+    hn::Store(c0, df, cx);
+    hn::Store(c1, df, cy);
+    hn::Store(c2, df, cz);
+    hn::Store(c3, df, cw);
+    const auto fin = hn::And(hn::And(hn::And(hn::IsFinite(x), hn::IsFinite(y)), hn::And(hn::IsFinite(z), hn::IsFinite(c0))),
+                             hn::And(hn::IsFinite(c1), hn::And(hn::IsFinite(c2), hn::IsFinite(c3))));
+    hn::Store(hn::VecFromMask(di, hn::RebindMask(di, fin)), di, finite);
+
+    // clip_outcode: per plane, the double sum of the products in x, y, z, w
+    // order. A zero coefficient's product is an exact zero, which changes
+    // nothing but the sign of a zero sum, which `< 0` does not see.
+    const auto dx = hn::PromoteTo(dd, c0), dy = hn::PromoteTo(dd, c1);
+    const auto dz = hn::PromoteTo(dd, c2), dw = hn::PromoteTo(dd, c3);
+    auto oc = hn::Zero(dd);
+    for (int k = 0; k < planes.count; ++k) {
+      const glm::vec4& pl = planes.plane[k];
+      const auto d = hn::Add(hn::Add(hn::Add(hn::Mul(hn::Set(dd, double(pl.x)), dx), hn::Mul(hn::Set(dd, double(pl.y)), dy)),
+                                     hn::Mul(hn::Set(dd, double(pl.z)), dz)),
+                             hn::Mul(hn::Set(dd, double(pl.w)), dw));
+      oc = hn::Add(oc, hn::IfThenElseZero(hn::Lt(d, hn::Zero(dd)), hn::Set(dd, double(1u << k))));
+    }
+    hn::Store(oc, dd, code);
+
+    // snap_vertex.
+    const auto rw = hn::Div(one, c3);
+    const auto xn = hn::Mul(c0, rw), yn = hn::Mul(c1, rw), zn = hn::Mul(c2, rw);
+#if HWY_NATIVE_FMA
+    const auto vxw = hn::MulAdd(xn, hn::Set(df, hw), hn::Set(df, hw));
+    const auto vyw = hn::MulAdd(hn::Neg(yn), hn::Set(df, hh), hn::Set(df, hh));
+#else
+    alignas(64) float xs[kMax], ys[kMax];
+    hn::Store(xn, df, xs);
+    hn::Store(yn, df, ys);
+    for (size_t i = 0; i < lanes; ++i) {
+      xs[i] = std::fma(xs[i], hw, hw);
+      ys[i] = std::fma(-ys[i], hh, hh);
+    }
+    const auto vxw = hn::Load(df, xs), vyw = hn::Load(df, ys);
+#endif
+    const auto ok = hn::And(hn::And(hn::Ge(vxw, lo), hn::Le(vxw, hi)), hn::And(hn::Ge(vyw, lo), hn::Le(vyw, hi)));
+    hn::Store(hn::VecFromMask(di, hn::RebindMask(di, ok)), di, valid);
+#if HWY_TARGET == HWY_SCALAR
+    // (Highway's scalar NearestInt adds 0.5 in float, which can round up
+    // below a tie: round as snap_vertex does.)
+    sx[0] = valid[0] ? int32_t(std::nearbyint(hn::GetLane(vxw) * float(kSubpixelScale))) : 0;
+    sy[0] = valid[0] ? int32_t(std::nearbyint(hn::GetLane(vyw) * float(kSubpixelScale))) : 0;
+    (void)scale;
+#else
+    // cvtps2dq: to nearest, ties to even (MXCSR's default), as snap_vertex.
+    hn::Store(hn::IfThenElseZero(hn::RebindMask(di, ok), hn::NearestInt(hn::Mul(vxw, scale))), di, sx);
+    hn::Store(hn::IfThenElseZero(hn::RebindMask(di, ok), hn::NearestInt(hn::Mul(vyw, scale))), di, sy);
+#endif
+    hn::Store(rw, df, r);
+    hn::Vec<decltype(df)> dep;
+    if (p.reversed_z) dep = zn;
+    else if (p.ndc_reversed) dep = hn::Sub(half, hn::Mul(zn, half));
+    else dep = hn::Add(hn::Mul(zn, half), half);
+    hn::Store(hn::IfThenElseZero(ok, dep), df, depth);
+
+    for (size_t i = 0; i < count; ++i) {
+      const size_t g = first + i;
+      job.clip[g] = glm::vec4(cx[i], cy[i], cz[i], cw[i]);
+      const uint8_t c = finite[i] ? uint8_t(code[i]) : kOutcodeNonFinite;
+      job.outcode[g] = c;
+      if (c != 0) continue;
+      SnappedVertex& s = job.snapped[g];
+      s.x = sx[i];
+      s.y = sy[i];
+      s.r = r[i];
+      s.depth = depth[i];
+      s.valid = valid[i] != 0;
+    }
+  }
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace catmull::detail
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace catmull::detail {
+
+HWY_EXPORT(VertexStage);
+
+void vertex_stage_simd(const glm::vec3* positions, size_t n, const glm::mat4& clip_from_world,
+                       const ClipPlanes& planes, const SetupParams& params, glm::vec4* clip, uint8_t* outcode,
+                       SnappedVertex* snapped) {
+  float m[16];
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) m[4 * c + r] = clip_from_world[c][r];
+  HWY_DYNAMIC_DISPATCH(VertexStage)(VertexJob{positions, n, m, &planes, &params, clip, outcode, snapped});
+}
+
+void vertex_stage_scalar(const glm::vec3* positions, size_t n, const glm::mat4& clip_from_world,
+                         const ClipPlanes& planes, const SetupParams& params, glm::vec4* clip, uint8_t* outcode,
+                         SnappedVertex* snapped) {
+  for (size_t i = 0; i < n; ++i) {
+    const glm::vec3& p = positions[i];
+    const glm::vec4 c = transform_to_clip(clip_from_world, p);
+    clip[i] = c;
+    if (!is_finite(p) || !is_finite(c)) {
+      outcode[i] = kOutcodeNonFinite;
+      continue;
+    }
+    outcode[i] = uint8_t(clip_outcode(c, planes));
+    if (outcode[i] == 0) snapped[i] = snap_vertex(c, params);
+  }
+}
+
+}  // namespace catmull::detail
+#endif  // HWY_ONCE

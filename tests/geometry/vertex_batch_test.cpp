@@ -1,0 +1,160 @@
+// The fast path's SIMD vertex stage (vertex_stage_simd) against the scalar
+// one (transform_to_clip, clip_outcode, snap_vertex per vertex), bit for bit,
+// on every SIMD target this machine runs: random positions in and around
+// the view (fixed seed), vertices behind the eye and on w = 0, huge and
+// tiny values, NaN and infinities, ties of the 1/256 snapping, every depth
+// mode, an odd image size, and lengths that leave partial vectors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "catmull/catmull.h"
+#include "catmull/simd.h"
+#include "geometry/vertex_batch.h"
+
+namespace catmull::detail {
+namespace {
+
+bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof(float)) == 0; }
+
+std::vector<glm::vec3> test_positions() {
+  std::mt19937 rng(20261218);
+  std::uniform_real_distribution<float> near(-3.0f, 3.0f);
+  std::uniform_real_distribution<float> wide(-1e4f, 1e4f);
+  std::vector<glm::vec3> p;
+  for (int i = 0; i < 4000; ++i) p.emplace_back(near(rng), near(rng), near(rng) - 4.0f);
+  for (int i = 0; i < 1000; ++i) p.emplace_back(wide(rng), wide(rng), wide(rng));
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  const float big = std::numeric_limits<float>::max(), tiny = std::numeric_limits<float>::denorm_min();
+  for (const float v : {0.0f, -0.0f, inf, -inf, nan, big, -big, tiny, -tiny, 1e30f, -1e30f, 1e-30f})
+    for (int k = 0; k < 3; ++k) {
+      glm::vec3 q(0.25f, -0.5f, -3.0f);
+      q[k] = v;
+      p.push_back(q);
+    }
+  // On the eye plane and behind it.
+  for (int i = -20; i <= 20; ++i) p.emplace_back(0.1f * float(i), 0.05f * float(i), 0.0f), p.emplace_back(0.3f, 0.2f, 0.01f * float(i));
+  // Window positions on 1/512-pixel steps: every other one a tie of the snapping.
+  for (int i = 0; i < 600; ++i) p.emplace_back(-1.0f + float(i) / 300.0f, 1.0f - float(i) / 512.0f, -2.0f);
+  return p;
+}
+
+struct Result {
+  std::vector<glm::vec4> clip;
+  std::vector<uint8_t> outcode;
+  std::vector<SnappedVertex> snapped;
+};
+
+Result run(bool simd, const std::vector<glm::vec3>& p, size_t n, const glm::mat4& m, const ClipPlanes& planes,
+           const SetupParams& params) {
+  Result r;
+  r.clip.resize(n);
+  r.outcode.resize(n);
+  r.snapped.assign(n, SnappedVertex{});
+  (simd ? vertex_stage_simd : vertex_stage_scalar)(p.data(), n, m, planes, params, r.clip.data(), r.outcode.data(),
+                                                   r.snapped.data());
+  return r;
+}
+
+TEST(VertexStageSimd, EqualsScalarOnEveryTarget) {
+  const std::vector<glm::vec3> p = test_positions();
+  int inside = 0, outside = 0, nonfinite = 0, invalid = 0;
+  for (const auto& [width, height] : {std::pair{1920, 1080}, std::pair{333, 257}}) {
+    for (const DepthMode mode : {DepthMode::kReversed, DepthMode::kStandard}) {
+      Camera cam;
+      cam.position = glm::vec3(0.3f, 0.2f, 1.0f);
+      cam.focal_point = glm::vec3(0.0f, 0.0f, -4.0f);
+      const bool reversed = mode == DepthMode::kReversed;
+      const glm::mat4 m = clip_matrix(cam, width, height, mode);
+      for (const bool far : {false, true}) {
+        const ClipPlanes planes = make_clip_planes(width, height, reversed, far);
+        for (const bool ndc_reversed : {false, true}) {
+          if (reversed && ndc_reversed) continue;
+          SetupParams params;
+          params.width = width;
+          params.height = height;
+          params.reversed_z = reversed;
+          params.ndc_reversed = ndc_reversed;
+          for (const size_t n : {p.size(), size_t(1), size_t(7), size_t(13)}) {
+            const Result want = run(false, p, n, m, planes, params);
+            for (const std::string& target : simd_targets()) {
+              ASSERT_TRUE(set_simd_target(target));
+              const Result got = run(true, p, n, m, planes, params);
+              for (size_t i = 0; i < n; ++i) {
+                SCOPED_TRACE(target + " vertex " + std::to_string(i));
+                for (int k = 0; k < 4; ++k) ASSERT_TRUE(same_bits(want.clip[i][k], got.clip[i][k]));
+                ASSERT_EQ(want.outcode[i], got.outcode[i]);
+                if (want.outcode[i] != 0) continue;
+                const SnappedVertex& a = want.snapped[i];
+                const SnappedVertex& b = got.snapped[i];
+                ASSERT_EQ(a.valid, b.valid);
+                ASSERT_EQ(a.x, b.x);
+                ASSERT_EQ(a.y, b.y);
+                ASSERT_TRUE(same_bits(a.r, b.r));
+                ASSERT_TRUE(same_bits(a.depth, b.depth));
+              }
+            }
+            ASSERT_TRUE(set_simd_target(""));
+            if (n != p.size()) continue;
+            for (size_t i = 0; i < n; ++i) {
+              if (want.outcode[i] == kOutcodeNonFinite) ++nonfinite;
+              else if (want.outcode[i] != 0) ++outside;
+              else if (!want.snapped[i].valid) ++invalid;
+              else ++inside;
+            }
+          }
+        }
+      }
+    }
+  }
+  // The inputs reach every outcome.
+  EXPECT_GT(inside, 1000);
+  EXPECT_GT(outside, 1000);
+  EXPECT_GT(nonfinite, 10);
+  (void)invalid;
+}
+
+// Clip coordinates exactly on the planes (an identity matrix: clip = (p, 1)),
+// where the outcode's `< 0` and the range test of the snapping decide ties.
+TEST(VertexStageSimd, EqualsScalarOnThePlanes) {
+  const int width = 640, height = 480;
+  for (const bool reversed : {false, true}) {
+    const ClipPlanes planes = make_clip_planes(width, height, reversed, true);
+    std::vector<glm::vec3> p;
+    const float kx = planes.plane[2].w, ky = planes.plane[4].w;  // near, far, then x, -x, y, -y
+    for (const float x : {-kx, -1.0f, 0.0f, 1.0f, kx, std::nextafter(kx, 2.0f * kx), -std::nextafter(kx, 2.0f * kx)})
+      for (const float y : {-ky, 0.0f, ky, std::nextafter(ky, 0.0f)})
+        for (const float z : {-1.0f, 0.0f, 1.0f, std::nextafter(1.0f, 2.0f), -std::nextafter(1.0f, 2.0f)})
+          p.emplace_back(x, y, z);
+    SetupParams params;
+    params.width = width;
+    params.height = height;
+    params.reversed_z = reversed;
+    const Result want = run(false, p, p.size(), glm::mat4(1.0f), planes, params);
+    int on_plane_outside = 0;
+    for (size_t i = 0; i < p.size(); ++i) on_plane_outside += want.outcode[i] != 0;
+    EXPECT_GT(on_plane_outside, 10);
+    for (const std::string& target : simd_targets()) {
+      ASSERT_TRUE(set_simd_target(target));
+      const Result got = run(true, p, p.size(), glm::mat4(1.0f), planes, params);
+      for (size_t i = 0; i < p.size(); ++i) {
+        SCOPED_TRACE(target + " vertex " + std::to_string(i));
+        ASSERT_EQ(want.outcode[i], got.outcode[i]);
+        if (want.outcode[i] != 0) continue;
+        ASSERT_EQ(want.snapped[i].valid, got.snapped[i].valid);
+        ASSERT_EQ(want.snapped[i].x, got.snapped[i].x);
+        ASSERT_EQ(want.snapped[i].y, got.snapped[i].y);
+        ASSERT_TRUE(same_bits(want.snapped[i].depth, got.snapped[i].depth));
+      }
+    }
+    ASSERT_TRUE(set_simd_target(""));
+  }
+}
+
+}  // namespace
+}  // namespace catmull::detail
