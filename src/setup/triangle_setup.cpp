@@ -8,6 +8,7 @@
 #endif
 
 #include "catmull/limits.h"
+#include "raster/edge_function.h"  // the rasterizers' edge test, for tiny triangles
 
 namespace catmull::detail {
 
@@ -109,6 +110,27 @@ SetupResult setup_geometry(const SnappedVertex s_in[3], const SetupParams& param
   const int64_t y_lo = std::max<int64_t>(0, -((hi - min_yf) >> kSubpixelBits));
   const int64_t y_hi = std::min<int64_t>(params.height - 1, (max_yf - lo) >> kSubpixelBits);
   if (x_lo > x_hi || y_lo > y_hi) return SetupResult::kEmpty;
+  // A box of at most 2x2 pixel centres (single-sample rendering) that the
+  // triangle covers none of is empty too: decided here with the
+  // rasterizers' own edge test (E + bias >= 0 at each centre, top-left
+  // rule), so such a triangle costs no planes, bin or raster work. Most of
+  // a sub-pixel soup ends here.
+  if (lo == kSubpixelHalf && hi == kSubpixelHalf && x_hi - x_lo <= 1 && y_hi - y_lo <= 1) {
+    const Edge e[3] = {Edge{a.x, a.y, int64_t(b.x) - a.x, int64_t(b.y) - a.y},
+                       Edge{b.x, b.y, int64_t(c.x) - b.x, int64_t(c.y) - b.y},
+                       Edge{c.x, c.y, int64_t(a.x) - c.x, int64_t(a.y) - c.y}};
+    const int64_t bias[3] = {e[0].top_left() ? 0 : -1, e[1].top_left() ? 0 : -1, e[2].top_left() ? 0 : -1};
+    bool covers = false;
+    for (int64_t y = y_lo; y <= y_hi && !covers; ++y) {
+      const int64_t py = y * kSubpixelScale + kSubpixelHalf;
+      for (int64_t x = x_lo; x <= x_hi && !covers; ++x) {
+        const int64_t px = x * kSubpixelScale + kSubpixelHalf;
+        covers = e[0].eval(px, py) + bias[0] >= 0 && e[1].eval(px, py) + bias[1] >= 0 &&
+                 e[2].eval(px, py) + bias[2] >= 0;
+      }
+    }
+    if (!covers) return SetupResult::kEmpty;
+  }
 
   out.x[0] = a.x, out.x[1] = b.x, out.x[2] = c.x;
   out.y[0] = a.y, out.y[1] = b.y, out.y[2] = c.y;

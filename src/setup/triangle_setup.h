@@ -110,7 +110,8 @@ void setup_planes(const SnappedVertex s[3], const ClipVertex* const v[3], bool s
                   const SetupParams& params, SetupTriangle& out);
 
 // Sets up triangle (a, b, c) into `out`. kDegenerate: zero area after
-// snapping; kEmpty: covers no sample of the image's bounding box.
+// snapping; kEmpty: covers no sample of the image's bounding box (or, in
+// single-sample rendering with a box of at most 2x2 pixels, none of them).
 SetupResult setup_triangle(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c,
                            const SetupParams& params, SetupTriangle& out);
 

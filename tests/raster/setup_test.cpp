@@ -150,6 +150,43 @@ TEST(SetupEmpty, CoversNoSample) {
             SetupResult::kKept);
 }
 
+// A box of at most 2x2 pixel centres is decided by the rasterizers' edge
+// test: empty when the triangle misses every centre in it, kept when it
+// covers one, the top-left rule deciding a centre on an edge.
+TEST(SetupEmpty, TinyTrianglesDecidedByTheirCentres) {
+  SetupTriangle t;
+  // Box over centre (10.5, 10.5), the triangle beside it (below-left of the diagonal).
+  EXPECT_EQ(setup_triangle(vertex(ndc_x(10.1), ndc_y(10.2)), vertex(ndc_x(10.4), ndc_y(10.9)),
+                           vertex(ndc_x(10.1), ndc_y(10.9)), params(), t),
+            SetupResult::kEmpty);
+  // Box over four centres, a sliver passing between them.
+  EXPECT_EQ(setup_triangle(vertex(ndc_x(10.4), ndc_y(10.45)), vertex(ndc_x(11.6), ndc_y(11.55)),
+                           vertex(ndc_x(11.6), ndc_y(11.56)), params(), t),
+            SetupResult::kEmpty);
+  // The same box, the triangle through centre (10.5, 10.5).
+  EXPECT_EQ(setup_triangle(vertex(ndc_x(10.4), ndc_y(10.4)), vertex(ndc_x(11.6), ndc_y(10.6)),
+                           vertex(ndc_x(10.4), ndc_y(11.6)), params(), t),
+            SetupResult::kKept);
+  // Centre (10.5, 10.5) exactly on an edge: a left edge (going up on
+  // screen) keeps it, a right edge (going down) does not. Both windings,
+  // as setup reorders the vertices.
+  for (const bool flip : {false, true}) {
+    const ClipVertex a = vertex(ndc_x(10.5), ndc_y(10.2)), b = vertex(ndc_x(10.5), ndc_y(10.8));
+    const ClipVertex left = vertex(ndc_x(10.9), ndc_y(10.5)), right = vertex(ndc_x(10.1), ndc_y(10.5));
+    EXPECT_EQ(flip ? setup_triangle(a, left, b, params(), t) : setup_triangle(a, b, left, params(), t),
+              SetupResult::kKept);
+    EXPECT_EQ(flip ? setup_triangle(a, right, b, params(), t) : setup_triangle(a, b, right, params(), t),
+              SetupResult::kEmpty);
+  }
+  // Under MSAA (samples off the centre) the box alone decides.
+  SetupParams msaa = params();
+  msaa.sample_lo = 64;
+  msaa.sample_hi = 192;
+  EXPECT_EQ(setup_triangle(vertex(ndc_x(10.1), ndc_y(10.2)), vertex(ndc_x(10.4), ndc_y(10.9)),
+                           vertex(ndc_x(10.1), ndc_y(10.9)), msaa, t),
+            SetupResult::kKept);
+}
+
 // ---- bounding box, planes, offset -----------------------------------------------------
 
 TEST(SetupBounds, SamplesInsideTheSnappedBox) {
