@@ -46,6 +46,7 @@ add_library(catmull
   src/geometry/clip.cpp
   src/geometry/vertex_batch.cpp
   src/setup/triangle_setup.cpp
+  src/setup/setup_batch.cpp
   src/shading/shading.cpp
   src/shading/pbr.cpp
   src/shading/material.cpp

@@ -1,9 +1,11 @@
 #include "pipeline/front_end.h"
 
 #include <algorithm>
+#include <bit>
 
 #include "catmull/camera.h"
 #include "geometry/vertex_batch.h"
+#include "setup/setup_batch.h"
 
 namespace catmull::detail {
 
@@ -119,10 +121,10 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
   RenderStats& stats = chunk.stats;
   stats.triangles_in = last - first;
   if (first >= last) return;
-  size_t m = size_t(std::upper_bound(triangle_base_.begin(), triangle_base_.end(), first) - triangle_base_.begin()) - 1;
+  size_t mesh_index = size_t(std::upper_bound(triangle_base_.begin(), triangle_base_.end(), first) - triangle_base_.begin()) - 1;
 
-  for (uint64_t g = first; g < last; ++g) {
-    while (g >= triangle_base_[m + 1]) ++m;
+  // Triangle g of mesh m, one by one (the scalar front end).
+  auto process = [&](uint64_t g, size_t m) {
     const Mesh& mesh = scene.meshes[m];
     const SetupParams& sp = mesh_params_[m];
     // Where the mesh's set-up triangles go: transparent ones after the opaque.
@@ -136,11 +138,11 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
     const uint8_t oc[3] = {outcode_[gv[0]], outcode_[gv[1]], outcode_[gv[2]]};
     if ((oc[0] | oc[1] | oc[2]) & kNonFinite) {
       ++stats.triangles_nonfinite;
-      continue;
+      return;
     }
     if (oc[0] & oc[1] & oc[2]) {  // clip_triangle's kOutside
       ++stats.triangles_clipped;
-      continue;
+      return;
     }
     const bool inside = (oc[0] | oc[1] | oc[2]) == 0;
 
@@ -154,13 +156,13 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
       const SetupResult sr = setup_geometry(s, sp, geo, swapped);
       if (sr == SetupResult::kCulled) {
         ++stats.triangles_culled;
-        continue;
+        return;
       }
       if (sr == SetupResult::kDegenerate) {
         ++stats.triangles_degenerate;
-        continue;
+        return;
       }
-      if (sr == SetupResult::kEmpty) continue;
+      if (sr == SetupResult::kEmpty) return;
     }
 
     // The corners' varyings (only the slots the frame needs).
@@ -229,14 +231,14 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
       st.id = id;
       st.mesh = uint32_t(m);
       st.flat_color = flat_color;
-      continue;
+      return;
     }
 
     ClipVertex poly[kMaxClipVertices];
     int count = 3;
     const ClipResult cr = clip_triangle(cv, f.planes, poly, count);
     ++stats.triangles_clipped;
-    if (cr == ClipResult::kOutside) continue;
+    if (cr == ClipResult::kOutside) return;
     const ClipVertex* verts = cr == ClipResult::kInside ? cv : poly;
     for (int k = 1; k + 1 < count; ++k) {
       SetupTriangle st;
@@ -254,6 +256,30 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
       st.mesh = uint32_t(m);
       st.flat_color = flat_color;
       out.push_back(st);
+    }
+  };
+
+  for (uint64_t g = first; g < last;) {
+    while (g >= triangle_base_[mesh_index + 1]) ++mesh_index;
+    const size_t m = mesh_index;
+    const uint64_t mesh_end = std::min(last, triangle_base_[m + 1]);
+    if (!f.simd) {
+      for (; g < mesh_end; ++g) process(g, m);
+      continue;
+    }
+    // The fast path: triangles that setup would cull, find degenerate or
+    // empty are decided 64 at a time in SIMD (triage_triangles); the rest
+    // go through `process`, in order.
+    const uint32_t* indices = scene.meshes[m].indices.data();
+    while (g < mesh_end) {
+      const size_t n = size_t(std::min<uint64_t>(64, mesh_end - g));
+      TriageCounts counts;
+      uint64_t rest = triage_triangles(indices + 3 * (g - triangle_base_[m]), n, vertex_base_[m], outcode_.data(),
+                                       snapped_.data(), mesh_params_[m], counts);
+      stats.triangles_culled += counts.culled;
+      stats.triangles_degenerate += counts.degenerate;
+      for (; rest; rest &= rest - 1) process(g + uint64_t(std::countr_zero(rest)), m);
+      g += n;
     }
   }
   stats.triangles_rasterized = chunk.triangles.size() + chunk.transparent.size();

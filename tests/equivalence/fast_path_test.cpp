@@ -1087,6 +1087,44 @@ TEST(FastPathOptions, CullModes) {
       EXPECT_GT(ref.stats.triangles_culled, 300u);
     }
   }
+  // The fast path decides culled, degenerate and empty triangles in SIMD
+  // (triage_triangles), the reference one by one: a tiny soup (most
+  // triangles empty at 1x) with zero-area and non-finite triangles mixed
+  // in, every culling mode, 1x and 4x MSAA (no centre test there).
+  Mesh tiny = test::make_soup(SoupKind::kTiny, 5000, 501);
+  const size_t base = tiny.positions.size();
+  for (int i = 0; i < 300; ++i) {
+    const uint32_t a = uint32_t(7 * i % base), b = uint32_t((7 * i + 1) % base);
+    const uint32_t zero_area[3] = {a, b, a};  // a repeated corner
+    for (uint32_t v : zero_area) tiny.indices.push_back(v);
+  }
+  tiny.positions.push_back(glm::vec3(std::numeric_limits<float>::quiet_NaN(), 0.0f, 0.0f));
+  if (!tiny.normals.empty()) tiny.normals.push_back(glm::vec3(0.0f, 0.0f, 1.0f));
+  if (!tiny.colors.empty()) tiny.colors.push_back(glm::vec4(1.0f));
+  if (!tiny.uvs.empty()) tiny.uvs.push_back(glm::vec2(0.0f));
+  if (!tiny.tangents.empty()) tiny.tangents.push_back(glm::vec4(1.0f, 0.0f, 0.0f, 1.0f));
+  for (int i = 0; i < 70; ++i) {
+    tiny.indices.push_back(uint32_t(i));
+    tiny.indices.push_back(uint32_t(base));
+    tiny.indices.push_back(uint32_t(i + 1));
+  }
+  const Scene tiny_scene = scene_of(std::move(tiny));
+  for (const int msaa : {1, 4}) {
+    for (CullMode cull : {CullMode::kNone, CullMode::kBack, CullMode::kFront}) {
+      RenderOptions o = sized(801, 451);
+      o.cull = cull;
+      o.msaa = msaa;
+      const std::string label = "tiny cull " + std::to_string(int(cull)) + " msaa " + std::to_string(msaa);
+      const Reference ref = check_fast_path(tiny_scene, test::soup_camera(), o, label);
+      ASSERT_TRUE(ref.ok);
+      EXPECT_GE(ref.stats.triangles_degenerate, 300u) << label;
+      EXPECT_EQ(ref.stats.triangles_nonfinite, 70u) << label;
+      if (cull != CullMode::kNone) {
+        EXPECT_GT(ref.stats.triangles_culled, 1000u) << label;
+      }
+      EXPECT_GT(ref.stats.triangles_rasterized, 50u) << label;
+    }
+  }
   // Single-sided PBR materials are back-face culled without an explicit mode.
   Scene pbr = make_shading_scene();
   pbr.meshes[1].material.pbr = true;

@@ -1,0 +1,172 @@
+// Highway kernel of setup_batch.h, compiled once per SIMD target. Exact:
+// snapped coordinates differ by less than 2^25 (limits.h), so the doubled
+// area and the edge functions at pixel centres, products of two such
+// differences and their difference, are below 2^52 and exact in double.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "setup/setup_batch.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "catmull/limits.h"
+#include "setup/setup_batch.h"
+
+#ifndef CATMULL_SETUP_BATCH_JOB
+#define CATMULL_SETUP_BATCH_JOB
+namespace catmull::detail {
+struct TriageJob {
+  const uint32_t* indices;
+  size_t n;
+  uint64_t vertex_base;
+  const uint8_t* outcode;
+  const SnappedVertex* snapped;
+  const SetupParams* params;
+  TriageCounts* counts;
+};
+static_assert(kWindowSpanFixed < (int64_t{1} << 25));
+}  // namespace catmull::detail
+#endif
+
+HWY_BEFORE_NAMESPACE();
+namespace catmull::detail {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+template <class D, class M>
+HWY_INLINE uint64_t lane_bits(D d, M m) {
+  uint8_t bytes[8] = {};
+  hn::StoreMaskBits(d, m, bytes);
+  uint64_t bits = 0;
+  std::memcpy(&bits, bytes, sizeof(bits));
+  return bits & ((uint64_t{1} << hn::Lanes(d)) - 1);
+}
+
+uint64_t TriageTriangles(const TriageJob& job) {
+  const hn::ScalableTag<double> dd;
+  const hn::Rebind<int32_t, decltype(dd)> di;
+  constexpr size_t kMax = HWY_MAX_BYTES / sizeof(double);
+  const size_t lanes = hn::Lanes(dd);
+  const SetupParams& p = *job.params;
+  const bool single_sample = p.sample_lo == kSubpixelHalf && p.sample_hi == kSubpixelHalf;
+
+  alignas(64) int32_t vx[3][kMax], vy[3][kMax], flag[kMax];
+  uint64_t scalar = 0;
+  for (size_t first = 0; first < job.n; first += lanes) {
+    const size_t count = std::min(lanes, job.n - first);
+    for (size_t i = 0; i < lanes; ++i) {
+      if (i >= count) {
+        for (int k = 0; k < 3; ++k) vx[k][i] = vy[k][i] = 0;
+        flag[i] = 1;  // past the end: handled by nobody (masked off below)
+        continue;
+      }
+      const uint32_t* idx = job.indices + 3 * (first + i);
+      uint32_t any = 0;
+      for (int k = 0; k < 3; ++k) {
+        const uint64_t g = job.vertex_base + idx[k];
+        const SnappedVertex& s = job.snapped[g];
+        any |= job.outcode[g];
+        // A corner outside or not snapped: the scalar front end (snapped is
+        // only meaningful where the outcode is 0).
+        any |= job.outcode[g] == 0 && !s.valid;
+        vx[k][i] = job.outcode[g] == 0 ? s.x : 0;
+        vy[k][i] = job.outcode[g] == 0 ? s.y : 0;
+      }
+      flag[i] = any != 0;
+    }
+    const auto x0 = hn::Load(di, vx[0]), x1 = hn::Load(di, vx[1]), x2 = hn::Load(di, vx[2]);
+    const auto y0 = hn::Load(di, vy[0]), y1 = hn::Load(di, vy[1]), y2 = hn::Load(di, vy[2]);
+    const auto to_d = [&](auto v) { return hn::PromoteTo(dd, v); };
+    const auto izero = hn::Zero(di);
+    // Masks between the double lanes and the int32 lanes (same count, other width).
+    const auto to_dmask = [&](auto mi) { return hn::Ne(to_d(hn::IfThenElseZero(mi, hn::Set(di, 1))), hn::Zero(dd)); };
+    const auto to_imask = [&](auto md) { return hn::Ne(hn::DemoteTo(di, hn::IfThenElseZero(md, hn::Set(dd, 1.0))), izero); };
+    // setup_geometry: area2 = (x1 - x0)(y2 - y0) - (x2 - x0)(y1 - y0).
+    const auto area2 = hn::Sub(hn::Mul(to_d(hn::Sub(x1, x0)), to_d(hn::Sub(y2, y0))),
+                               hn::Mul(to_d(hn::Sub(x2, x0)), to_d(hn::Sub(y1, y0))));
+    const auto zero = hn::Zero(dd);
+    const auto degenerate = hn::Eq(area2, zero);
+    const auto back = hn::Gt(area2, zero);
+    // Culled: back faces (area2 > 0) or front faces (area2 < 0), as asked.
+    const auto culled = p.cull == CullMode::kBack    ? back
+                        : p.cull == CullMode::kFront ? hn::Lt(area2, zero)
+                                                     : hn::FirstN(dd, 0);
+    // Clockwise on screen: (a, b, c) = (0, 1, 2), or (0, 2, 1) when area2 < 0.
+    const auto swap = to_imask(hn::Lt(area2, zero));
+    const auto bx = hn::IfThenElse(swap, x2, x1), by = hn::IfThenElse(swap, y2, y1);
+    const auto cx = hn::IfThenElse(swap, x1, x2), cy = hn::IfThenElse(swap, y1, y2);
+    // Bounding box of the samples it may cover (floor and ceiling by shifts).
+    const auto lo = hn::Set(di, p.sample_lo), hi = hn::Set(di, p.sample_hi);
+    const auto min_x = hn::Min(x0, hn::Min(x1, x2)), max_x = hn::Max(x0, hn::Max(x1, x2));
+    const auto min_y = hn::Min(y0, hn::Min(y1, y2)), max_y = hn::Max(y0, hn::Max(y1, y2));
+    const auto x_lo = hn::Max(izero, hn::Neg(hn::ShiftRight<kSubpixelBits>(hn::Sub(hi, min_x))));
+    const auto x_hi = hn::Min(hn::Set(di, p.width - 1), hn::ShiftRight<kSubpixelBits>(hn::Sub(max_x, lo)));
+    const auto y_lo = hn::Max(izero, hn::Neg(hn::ShiftRight<kSubpixelBits>(hn::Sub(hi, min_y))));
+    const auto y_hi = hn::Min(hn::Set(di, p.height - 1), hn::ShiftRight<kSubpixelBits>(hn::Sub(max_y, lo)));
+    auto empty = hn::Or(hn::Gt(x_lo, x_hi), hn::Gt(y_lo, y_hi));
+    if (single_sample) {
+      // At most 2x2 centres: empty unless one is covered (the rasterizers'
+      // E + bias >= 0 on each edge a->b, b->c, c->a).
+      const auto one = hn::Set(di, 1);
+      const auto tiny = hn::AndNot(empty, hn::And(hn::Not(hn::Gt(hn::Sub(x_hi, x_lo), one)), hn::Not(hn::Gt(hn::Sub(y_hi, y_lo), one))));
+      const auto ax = to_d(x0), ay = to_d(y0);
+      const auto bxd = to_d(bx), byd = to_d(by), cxd = to_d(cx), cyd = to_d(cy);
+      struct E {
+        hn::Vec<decltype(dd)> xa, ya, dx, dy, bias;
+      };
+      auto edge = [&](auto xa, auto ya, auto xb, auto yb) {
+        const auto dx = hn::Sub(xb, xa), dy = hn::Sub(yb, ya);
+        // Top-left: dy < 0, or dy == 0 and dx > 0; else bias -1.
+        const auto tl = hn::Or(hn::Lt(dy, zero), hn::And(hn::Eq(dy, zero), hn::Gt(dx, zero)));
+        return E{xa, ya, dx, dy, hn::IfThenZeroElse(tl, hn::Set(dd, -1.0))};
+      };
+      const E e[3] = {edge(ax, ay, bxd, byd), edge(bxd, byd, cxd, cyd), edge(cxd, cyd, ax, ay)};
+      auto covered = hn::Lt(zero, zero);  // none yet
+      const auto scale = hn::Set(dd, double(kSubpixelScale)), half = hn::Set(dd, double(kSubpixelHalf));
+      for (int j = 0; j < 2; ++j) {
+        for (int i = 0; i < 2; ++i) {
+          const auto sx = hn::Add(x_lo, hn::Set(di, i)), sy = hn::Add(y_lo, hn::Set(di, j));
+          const auto in_box = to_dmask(hn::And(hn::Not(hn::Gt(sx, x_hi)), hn::Not(hn::Gt(sy, y_hi))));
+          const auto px = hn::Add(hn::Mul(to_d(sx), scale), half), py = hn::Add(hn::Mul(to_d(sy), scale), half);
+          auto in = in_box;
+          for (const E& k : e) {
+            // E = dx (py - ya) - dy (px - xa), exact.
+            const auto v = hn::Sub(hn::Mul(k.dx, hn::Sub(py, k.ya)), hn::Mul(k.dy, hn::Sub(px, k.xa)));
+            in = hn::And(in, hn::Ge(hn::Add(v, k.bias), zero));
+          }
+          covered = hn::Or(covered, in);
+        }
+      }
+      empty = hn::Or(empty, hn::AndNot(to_imask(covered), tiny));
+    }
+    // The outcome setup_geometry would give, in its order: degenerate, culled, empty, kept.
+    const auto flagged = to_dmask(hn::Ne(hn::Load(di, flag), izero));
+    const auto valid = hn::Not(flagged);
+    const auto is_degenerate = hn::And(valid, degenerate);
+    const auto is_culled = hn::AndNot(degenerate, hn::And(valid, culled));  // (culled excludes area2 == 0 anyway)
+    const auto decided = hn::Or(is_degenerate, hn::Or(is_culled, hn::And(valid, to_dmask(empty))));
+    const uint64_t live = count >= 64 ? ~uint64_t{0} : (uint64_t{1} << count) - 1;
+    job.counts->degenerate += uint64_t(__builtin_popcountll(lane_bits(dd, is_degenerate) & live));
+    job.counts->culled += uint64_t(__builtin_popcountll(lane_bits(dd, is_culled) & live));
+    scalar |= (~lane_bits(dd, decided) & live) << first;
+  }
+  return scalar;
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace catmull::detail
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace catmull::detail {
+
+HWY_EXPORT(TriageTriangles);
+
+uint64_t triage_triangles(const uint32_t* indices, size_t n, uint64_t vertex_base, const uint8_t* outcode,
+                          const SnappedVertex* snapped, const SetupParams& params, TriageCounts& counts) {
+  return HWY_DYNAMIC_DISPATCH(TriageTriangles)(TriageJob{indices, n, vertex_base, outcode, snapped, &params, &counts});
+}
+
+}  // namespace catmull::detail
+#endif  // HWY_ONCE

@@ -1,0 +1,33 @@
+// Triangle setup of the fast path in SIMD (Google Highway, runtime
+// dispatch): the geometry half of setup (setup_geometry) over many
+// triangles at once, to find the few that setup must look at. In a
+// sub-pixel soup most triangles are empty (their box holds no sample, or
+// at 1x none of its at most 2x2 pixel centres is covered), and a mesh seen
+// edge-on is half culled; those are decided here, eight or sixteen at a
+// time, and only the others go through the scalar front end.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "setup/triangle_setup.h"
+
+namespace catmull::detail {
+
+struct TriageCounts {
+  uint64_t culled = 0;      // setup_geometry would return kCulled
+  uint64_t degenerate = 0;  // kDegenerate (zero area after snapping)
+};
+
+// Triangles t in [0, n), n <= 64, with corners vertex_base + indices[3t + k]
+// into the per-vertex outcode and snapped arrays (as the front end's vertex
+// stage left them). Bit t of the result is set when the front end must
+// process triangle t one by one: a corner outside a clip plane or not
+// finite (outcode != 0), a corner that did not snap (!valid), or a
+// triangle setup_geometry keeps. The others are culled, degenerate (both
+// counted into `counts`) or empty (not counted), exactly as
+// setup_geometry decides them with `params`.
+uint64_t triage_triangles(const uint32_t* indices, size_t n, uint64_t vertex_base, const uint8_t* outcode,
+                          const SnappedVertex* snapped, const SetupParams& params, TriageCounts& counts);
+
+}  // namespace catmull::detail
