@@ -61,11 +61,16 @@ void VertexStage(const VertexJob& job) {
 
   for (size_t first = 0; first < job.n; first += lanes) {
     const size_t count = std::min(lanes, job.n - first);
-    for (size_t i = 0; i < lanes; ++i) {
-      const glm::vec3 q = i < count ? job.positions[first + i] : glm::vec3(0.0f);
-      px[i] = q.x, py[i] = q.y, pz[i] = q.z;
+    hn::Vec<decltype(df)> x, y, z;
+    if (count == lanes) {
+      hn::LoadInterleaved3(df, &job.positions[first].x, x, y, z);
+    } else {
+      for (size_t i = 0; i < lanes; ++i) {
+        const glm::vec3 q = i < count ? job.positions[first + i] : glm::vec3(0.0f);
+        px[i] = q.x, py[i] = q.y, pz[i] = q.z;
+      }
+      x = hn::Load(df, px), y = hn::Load(df, py), z = hn::Load(df, pz);
     }
-    const auto x = hn::Load(df, px), y = hn::Load(df, py), z = hn::Load(df, pz);
     // transform_to_clip: ((m0 x + m1 y) + m2 z) + m3 per row.
     auto row = [&](int i) {
       return hn::Add(hn::Add(hn::Add(hn::Mul(hn::Set(df, m[i]), x), hn::Mul(hn::Set(df, m[4 + i]), y)),
@@ -73,25 +78,30 @@ void VertexStage(const VertexJob& job) {
                      hn::Set(df, m[12 + i]));
     };
     const auto c0 = row(0), c1 = row(1), c2 = row(2), c3 = row(3);
-    hn::Store(c0, df, cx);
-    hn::Store(c1, df, cy);
-    hn::Store(c2, df, cz);
-    hn::Store(c3, df, cw);
+    if (count == lanes) {
+      hn::StoreInterleaved4(c0, c1, c2, c3, df, &job.clip[first].x);
+    } else {
+      hn::Store(c0, df, cx);
+      hn::Store(c1, df, cy);
+      hn::Store(c2, df, cz);
+      hn::Store(c3, df, cw);
+      for (size_t i = 0; i < count; ++i) job.clip[first + i] = glm::vec4(cx[i], cy[i], cz[i], cw[i]);
+    }
     const auto fin = hn::And(hn::And(hn::And(hn::IsFinite(x), hn::IsFinite(y)), hn::And(hn::IsFinite(z), hn::IsFinite(c0))),
                              hn::And(hn::IsFinite(c1), hn::And(hn::IsFinite(c2), hn::IsFinite(c3))));
     hn::Store(hn::VecFromMask(di, hn::RebindMask(di, fin)), di, finite);
 
-    // clip_outcode: per plane, the double sum of the products in x, y, z, w
-    // order. A zero coefficient's product is an exact zero, which changes
-    // nothing but the sign of a zero sum, which `< 0` does not see.
-    const auto dx = hn::PromoteTo(dd, c0), dy = hn::PromoteTo(dd, c1);
-    const auto dz = hn::PromoteTo(dd, c2), dw = hn::PromoteTo(dd, c3);
+    // clip_outcode: per plane, the double sum of the products of its
+    // non-zero coefficients in x, y, z, w order (each product exact), as
+    // clip_outcode skips the zero ones.
+    const hn::Vec<decltype(dd)> dc[4] = {hn::PromoteTo(dd, c0), hn::PromoteTo(dd, c1), hn::PromoteTo(dd, c2),
+                                         hn::PromoteTo(dd, c3)};
     auto oc = hn::Zero(dd);
     for (int k = 0; k < planes.count; ++k) {
       const glm::vec4& pl = planes.plane[k];
-      const auto d = hn::Add(hn::Add(hn::Add(hn::Mul(hn::Set(dd, double(pl.x)), dx), hn::Mul(hn::Set(dd, double(pl.y)), dy)),
-                                     hn::Mul(hn::Set(dd, double(pl.z)), dz)),
-                             hn::Mul(hn::Set(dd, double(pl.w)), dw));
+      auto d = hn::Zero(dd);
+      for (int i = 0; i < 4; ++i)
+        if (pl[i] != 0.0f) d = hn::Add(d, hn::Mul(hn::Set(dd, double(pl[i])), dc[i]));
       oc = hn::Add(oc, hn::IfThenElseZero(hn::Lt(d, hn::Zero(dd)), hn::Set(dd, double(1u << k))));
     }
     hn::Store(oc, dd, code);
@@ -134,7 +144,6 @@ void VertexStage(const VertexJob& job) {
 
     for (size_t i = 0; i < count; ++i) {
       const size_t g = first + i;
-      job.clip[g] = glm::vec4(cx[i], cy[i], cz[i], cw[i]);
       const uint8_t c = finite[i] ? uint8_t(code[i]) : kOutcodeNonFinite;
       job.outcode[g] = c;
       if (c != 0) continue;

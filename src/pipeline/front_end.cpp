@@ -178,8 +178,12 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
     ClipVertex cv[3];
     for (int k = 0; k < 3; ++k) {
       ClipVertex& c = cv[k];
-      c.clip = clip_[gv[k]];
-      if (!inside) std::fill(std::begin(c.var), std::end(c.var), 0.0f);  // clipping reads every slot
+      if (!inside) {
+        // Only clipping reads the clip position (setup_planes has the
+        // snapped vertex), and it reads every varying slot.
+        c.clip = clip_[gv[k]];
+        std::fill(std::begin(c.var), std::end(c.var), 0.0f);
+      }
       if (needs(kVarB1, 2)) {
         c.var[kVarB1] = k == 1 ? 1.0f : 0.0f;
         c.var[kVarB2] = k == 2 ? 1.0f : 0.0f;

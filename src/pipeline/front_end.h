@@ -48,6 +48,10 @@ struct FrontEndChunk {
   std::vector<uint32_t> bin_start;
   std::vector<BinRecord> bin_items;
   std::vector<BinRecord> records;  // one per triangle, in order (binning's input)
+  // Per triangle, in order: SetupTriangle::inv_w, for the eye-depth AOV of
+  // visibility rendering, which then reads nothing else of the 336-byte
+  // record (12 bytes a triangle stay in cache where the records do not).
+  std::vector<Plane> inv_w;
 };
 
 // Per-frame inputs of the front end.

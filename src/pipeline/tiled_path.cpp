@@ -238,6 +238,7 @@ void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, i
       // One pass over the set-up triangles makes the records and counts
       // them per tile; the fill then reads only the records.
       ch.records.resize(ch.triangles.size());
+      ch.inv_w.resize(ch.triangles.size());
       for (uint32_t i = 0; i < uint32_t(ch.triangles.size()); ++i) {
         const SetupTriangle& t = ch.triangles[i];
         BinRecord& r = ch.records[i];
@@ -252,6 +253,7 @@ void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, i
         r.mesh = t.mesh;
         r.index = i;
         r.unused = 0;
+        ch.inv_w[i] = t.inv_w;
         for_each_touched_tile(r, [&](size_t b) { ++ch.bin_start[b + 1]; });
       }
       for (size_t b = 0; b < tiles; ++b) ch.bin_start[b + 1] += ch.bin_start[b];
@@ -508,7 +510,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             if (!need_full) continue;
             if (simd_eye_depth) {
               // The common visibility output: eye depth w of a perspective camera.
-              block_reciprocal(full.inv_w.v0, full.inv_w.dvdx, full.inv_w.dvdy, args.fx, args.fy, pass,
+              const Plane& inv_w = ch.inv_w[t.index];
+              block_reciprocal(inv_w.v0, inv_w.dvdx, inv_w.dvdy, args.fx, args.fy, pass,
                                fb.depth.data() + size_t(y0) * size_t(width_) + size_t(x0), size_t(width_));
             } else if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
               for (uint64_t m = pass; m; m &= m - 1) {
