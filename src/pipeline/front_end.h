@@ -23,18 +23,17 @@ namespace catmull::detail {
 // depth test: one cache line, stored in the bins themselves so that a tile
 // walks its triangles as a sequential stream (the full SetupTriangle, five
 // times larger, is read only for the samples that are shaded).
+// (Its bounding box is not stored: sample_box gives it from x, y.)
 struct BinRecord {
-  int32_t x[3], y[3];                  // SetupTriangle::x, y
-  int16_t min_x, min_y, max_x, max_y;  // the bounding box (image sides are < 2^15)
+  int32_t x[3], y[3];  // SetupTriangle::x, y
   Plane depth;
   float depth_offset;
+  Plane inv_w;  // for the eye-depth AOV of visibility rendering
   uint32_t id;
   uint32_t mesh;
   uint32_t index;  // of the SetupTriangle in its chunk
-  uint32_t unused;
 };
 static_assert(sizeof(BinRecord) == 64);
-static_assert(kMaxImageSide < (1 << 15));
 
 struct FrontEndChunk {
   std::vector<SetupTriangle> triangles;  // capacity kept across frames
@@ -48,10 +47,6 @@ struct FrontEndChunk {
   std::vector<uint32_t> bin_start;
   std::vector<BinRecord> bin_items;
   std::vector<BinRecord> records;  // one per triangle, in order (binning's input)
-  // Per triangle, in order: SetupTriangle::inv_w, for the eye-depth AOV of
-  // visibility rendering, which then reads nothing else of the 336-byte
-  // record (12 bytes a triangle stay in cache where the records do not).
-  std::vector<Plane> inv_w;
 };
 
 // Per-frame inputs of the front end.

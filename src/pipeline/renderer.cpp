@@ -290,7 +290,7 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
     const int tiles = ((options.width + kTileSize - 1) / kTileSize) * ((options.height + kTileSize - 1) / kTileSize);
     const int raster_threads = std::max(1, std::min(threads, tiles));
     im.counters.assign(size_t(raster_threads), ThreadCounters{});
-    im.tiled.bin(chunks, options.width, options.height, threads, im.pool);
+    im.tiled.bin(chunks, options.width, options.height, fe.params.sample_lo, fe.params.sample_hi, threads, im.pool);
     if (samples == 1) {
       im.tiled.raster(fc, chunks, raster_threads, im.pool, im.counters);
     } else {

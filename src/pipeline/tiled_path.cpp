@@ -176,10 +176,10 @@ struct TiledPath::TileState {
   Framebuffer* pending_fb = nullptr;
 };
 
-void touched_tile_span(const BinRecord& r, int ty, int width, int height, int& lo, int& hi) {
+void touched_tile_span(const BinRecord& r, const SampleBox& box, int ty, int width, int height, int& lo, int& hi) {
   constexpr int64_t kTileFixed = int64_t{kTileSize} * kSubpixelScale;
-  lo = r.min_x / kTileSize;
-  hi = r.max_x / kTileSize;
+  lo = box.min_x / kTileSize;
+  hi = box.max_x / kTileSize;
   const int64_t py0 = int64_t(ty) * kTileFixed;
   const int64_t py1 = int64_t(std::min(height, (ty + 1) * kTileSize)) * kSubpixelScale;
   for (int k = 0; k < 3 && lo <= hi; ++k) {
@@ -209,9 +209,12 @@ void touched_tile_span(const BinRecord& r, int ty, int width, int height, int& l
 TiledPath::TiledPath() = default;
 TiledPath::~TiledPath() = default;
 
-void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, int threads, ThreadPool& pool) {
+void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, int sample_lo, int sample_hi,
+                    int threads, ThreadPool& pool) {
   width_ = width;
   height_ = height;
+  sample_lo_ = sample_lo;
+  sample_hi_ = sample_hi;
   tiles_x_ = (width + kTileSize - 1) / kTileSize;
   tiles_y_ = (height + kTileSize - 1) / kTileSize;
   const size_t tiles = size_t(tiles_x_) * size_t(tiles_y_);
@@ -221,12 +224,13 @@ void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, i
   // a large one is not binned, and then walked block by block, where it
   // covers nothing). The count and the fill below make the same calls.
   auto for_each_touched_tile = [&](const BinRecord& r, auto&& fn) {
-    const int tx_lo = r.min_x / kTileSize, tx_hi = r.max_x / kTileSize;
-    const int ty_lo = r.min_y / kTileSize, ty_hi = r.max_y / kTileSize;
+    const SampleBox box = box_of(r);
+    const int tx_lo = box.min_x / kTileSize, tx_hi = box.max_x / kTileSize;
+    const int ty_lo = box.min_y / kTileSize, ty_hi = box.max_y / kTileSize;
     const bool test = (tx_hi - tx_lo) + (ty_hi - ty_lo) >= 2;
     for (int ty = ty_lo; ty <= ty_hi; ++ty) {
       int lo = tx_lo, hi = tx_hi;
-      if (test) touched_tile_span(r, ty, width, height, lo, hi);
+      if (test) touched_tile_span(r, box, ty, width, height, lo, hi);
       for (int tx = lo; tx <= hi; ++tx) fn(size_t(ty) * size_t(tiles_x_) + size_t(tx));
     }
   };
@@ -238,22 +242,16 @@ void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, i
       // One pass over the set-up triangles makes the records and counts
       // them per tile; the fill then reads only the records.
       ch.records.resize(ch.triangles.size());
-      ch.inv_w.resize(ch.triangles.size());
       for (uint32_t i = 0; i < uint32_t(ch.triangles.size()); ++i) {
         const SetupTriangle& t = ch.triangles[i];
         BinRecord& r = ch.records[i];
         for (int v = 0; v < 3; ++v) r.x[v] = t.x[v], r.y[v] = t.y[v];
-        r.min_x = int16_t(t.min_x);
-        r.min_y = int16_t(t.min_y);
-        r.max_x = int16_t(t.max_x);
-        r.max_y = int16_t(t.max_y);
         r.depth = t.depth;
+        r.inv_w = t.inv_w;
         r.depth_offset = t.depth_offset;
         r.id = t.id;
         r.mesh = t.mesh;
         r.index = i;
-        r.unused = 0;
-        ch.inv_w[i] = t.inv_w;
         for_each_touched_tile(r, [&](size_t b) { ++ch.bin_start[b + 1]; });
       }
       for (size_t b = 0; b < tiles; ++b) ch.bin_start[b + 1] += ch.bin_start[b];
@@ -372,10 +370,11 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
       const PixelEdge e[3] = {pixel_edge(t, 0), pixel_edge(t, 1), pixel_edge(t, 2)};
 
       // Blocks of the tile that the bounding box touches.
-      const int bx_lo = (std::max<int>(t.min_x, tx0) - tx0) / kBlockSize;
-      const int bx_hi = (std::min<int>(t.max_x, tx0 + tw - 1) - tx0) / kBlockSize;
-      const int by_lo = (std::max<int>(t.min_y, ty0) - ty0) / kBlockSize;
-      const int by_hi = (std::min<int>(t.max_y, ty0 + th - 1) - ty0) / kBlockSize;
+      const SampleBox box = box_of(t);
+      const int bx_lo = (std::max<int>(box.min_x, tx0) - tx0) / kBlockSize;
+      const int bx_hi = (std::min<int>(box.max_x, tx0 + tw - 1) - tx0) / kBlockSize;
+      const int by_lo = (std::max<int>(box.min_y, ty0) - ty0) / kBlockSize;
+      const int by_hi = (std::min<int>(box.max_y, ty0 + th - 1) - ty0) / kBlockSize;
 
       // Whole-tile depth test for a triangle over several blocks: its depth
       // range over the tile against the tile's stored range. Hidden and
@@ -395,7 +394,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
         }
         hidden_in_tile = hiz_rejects(func, depth_bounds(t, tx0, ty0, tw - 1, th - 1), ts.tile_min, ts.tile_max);
         if (hidden_in_tile) {
-          bool tile_inside = t.min_x <= tx0 && t.max_x >= tx0 + tw - 1 && t.min_y <= ty0 && t.max_y >= ty0 + th - 1;
+          bool tile_inside = box.min_x <= tx0 && box.max_x >= tx0 + tw - 1 && box.min_y <= ty0 && box.max_y >= ty0 + th - 1;
           for (int k = 0; k < 3 && tile_inside; ++k) {
             const PixelEdge& pe = e[k];
             const int64_t e0 = pe.e00 + pe.a * tx0 + pe.b * ty0;
@@ -510,8 +509,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             if (!need_full) continue;
             if (simd_eye_depth) {
               // The common visibility output: eye depth w of a perspective camera.
-              const Plane& inv_w = ch.inv_w[t.index];
-              block_reciprocal(inv_w.v0, inv_w.dvdx, inv_w.dvdy, args.fx, args.fy, pass,
+              block_reciprocal(t.inv_w.v0, t.inv_w.dvdx, t.inv_w.dvdy, args.fx, args.fy, pass,
                                fb.depth.data() + size_t(y0) * size_t(width_) + size_t(x0), size_t(width_));
             } else if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
               for (uint64_t m = pass; m; m &= m - 1) {
@@ -802,10 +800,11 @@ void TiledPath::raster_msaa_tile(const FrameContext& fc, const std::vector<Front
         sb.tex_b = ts.b;
         sb.tex_a = ts.a;
       }
-      const int bx_lo = (std::max<int>(t.min_x, tx0) - tx0) / kBlockSize;
-      const int bx_hi = (std::min<int>(t.max_x, tx0 + tw - 1) - tx0) / kBlockSize;
-      const int by_lo = (std::max<int>(t.min_y, ty0) - ty0) / kBlockSize;
-      const int by_hi = (std::min<int>(t.max_y, ty0 + th - 1) - ty0) / kBlockSize;
+      const SampleBox box = box_of(t);
+      const int bx_lo = (std::max<int>(box.min_x, tx0) - tx0) / kBlockSize;
+      const int bx_hi = (std::min<int>(box.max_x, tx0 + tw - 1) - tx0) / kBlockSize;
+      const int by_lo = (std::max<int>(box.min_y, ty0) - ty0) / kBlockSize;
+      const int by_hi = (std::min<int>(box.max_y, ty0 + th - 1) - ty0) / kBlockSize;
       for (int by = by_lo; by <= by_hi; ++by) {
         const int y0 = ty0 + by * kBlockSize;
         const int rows = std::min(kBlockSize, ty0 + th - y0);

@@ -22,18 +22,20 @@ inline constexpr int kTileSize = 64;
 
 // The tiles of tile row `ty` that triangle r reaches (edges_reach: no edge
 // negative over the whole tile, the tile clipped to the width x height
-// image), within its bounding box: [lo, hi], empty when lo > hi. Each edge
+// image), within its bounding box `box`: [lo, hi], empty when lo > hi. Each edge
 // is linear in the tile column, so the tiles it allows form a half-line and
 // the three meet in one interval, found without testing tile by tile.
-void touched_tile_span(const BinRecord& r, int ty, int width, int height, int& lo, int& hi);
+void touched_tile_span(const BinRecord& r, const SampleBox& box, int ty, int width, int height, int& lo, int& hi);
 
 class TiledPath {
  public:
   TiledPath();
   ~TiledPath();
 
-  // Bins every chunk's triangles into tiles of a width x height image.
-  void bin(std::vector<FrontEndChunk>& chunks, int width, int height, int threads, ThreadPool& pool);
+  // Bins every chunk's triangles into tiles of a width x height image whose
+  // pixels' samples lie at [sample_lo, sample_hi] (SetupParams).
+  void bin(std::vector<FrontEndChunk>& chunks, int width, int height, int sample_lo, int sample_hi, int threads,
+           ThreadPool& pool);
 
   // Rasterizes, depth-tests and shades every tile into fc.fb; adds the
   // fragment counters to `counters` (one per thread).
@@ -71,7 +73,13 @@ class TiledPath {
   template <class Fn>
   void for_each_tile(int threads, ThreadPool& pool, Fn&& fn);
 
+  // A record's bounding box (setup's, from its vertices).
+  SampleBox box_of(const BinRecord& r) const {
+    return sample_box(r.x, r.y, sample_lo_, sample_hi_, width_, height_);
+  }
+
   int width_ = 0, height_ = 0;
+  int sample_lo_ = kSubpixelHalf, sample_hi_ = kSubpixelHalf;
   int tiles_x_ = 0, tiles_y_ = 0;
   std::atomic<int> next_tile_{0};
   std::vector<uint32_t> tile_cost_;   // binned triangles per tile, this frame

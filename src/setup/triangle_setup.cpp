@@ -95,20 +95,11 @@ SetupResult setup_geometry(const SnappedVertex s_in[3], const SetupParams& param
   const SnappedVertex& c = swapped ? s_in[1] : s_in[2];
   if (swapped) area2 = -area2;
 
-  // Bounding box of the samples it may cover: pixel i's samples lie at
-  // i * 256 + [sample_lo, sample_hi] (i + 1/2 at 1x).
-  const int64_t min_xf = std::min({a.x, b.x, c.x});
-  const int64_t max_xf = std::max({a.x, b.x, c.x});
-  const int64_t min_yf = std::min({a.y, b.y, c.y});
-  const int64_t max_yf = std::max({a.y, b.y, c.y});
-  // Floor and ceiling division by 256 as arithmetic shifts (exact for
-  // negative values too: >> rounds towards -infinity).
-  static_assert(kSubpixelScale == 1 << kSubpixelBits);
+  // Bounding box of the samples it may cover.
+  const int32_t vx[3] = {a.x, b.x, c.x}, vy[3] = {a.y, b.y, c.y};
+  const SampleBox box = sample_box(vx, vy, params.sample_lo, params.sample_hi, params.width, params.height);
   const int64_t lo = params.sample_lo, hi = params.sample_hi;
-  const int64_t x_lo = std::max<int64_t>(0, -((hi - min_xf) >> kSubpixelBits));
-  const int64_t x_hi = std::min<int64_t>(params.width - 1, (max_xf - lo) >> kSubpixelBits);
-  const int64_t y_lo = std::max<int64_t>(0, -((hi - min_yf) >> kSubpixelBits));
-  const int64_t y_hi = std::min<int64_t>(params.height - 1, (max_yf - lo) >> kSubpixelBits);
+  const int64_t x_lo = box.min_x, x_hi = box.max_x, y_lo = box.min_y, y_hi = box.max_y;
   if (x_lo > x_hi || y_lo > y_hi) return SetupResult::kEmpty;
   // A box of at most 2x2 pixel centres (single-sample rendering) that the
   // triangle covers none of is empty too: decided here with the

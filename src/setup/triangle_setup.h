@@ -11,8 +11,10 @@
 // triangle that is kept). setup_triangle runs both.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 
+#include "catmull/limits.h"
 #include "catmull/options.h"
 #include "catmull/scene.h"
 #include "geometry/vertex_stage.h"
@@ -86,6 +88,25 @@ struct SetupParams {
 };
 
 enum class SetupResult { kKept, kCulled, kDegenerate, kEmpty };
+
+// Pixel bounding box, inclusive, of the samples a triangle with snapped
+// vertices (x[k], y[k]) may cover, clamped to the image: pixel i's samples
+// lie at i * 256 + [lo, hi] (SetupParams::sample_lo, sample_hi). Empty when
+// min > max on an axis. (Floor and ceiling division by 256 as arithmetic
+// shifts: exact for negative values too.)
+struct SampleBox {
+  int min_x, min_y, max_x, max_y;
+};
+inline SampleBox sample_box(const int32_t x[3], const int32_t y[3], int lo, int hi, int width, int height) {
+  const int64_t min_xf = std::min({x[0], x[1], x[2]}), max_xf = std::max({x[0], x[1], x[2]});
+  const int64_t min_yf = std::min({y[0], y[1], y[2]}), max_yf = std::max({y[0], y[1], y[2]});
+  constexpr int kBits = 8;
+  static_assert(kSubpixelScale == 1 << kBits);
+  return SampleBox{int(std::max<int64_t>(0, -((hi - min_xf) >> kBits))),
+                   int(std::max<int64_t>(0, -((hi - min_yf) >> kBits))),
+                   int(std::min<int64_t>(width - 1, (max_xf - lo) >> kBits)),
+                   int(std::min<int64_t>(height - 1, (max_yf - lo) >> kBits))};
+}
 
 // One vertex after the perspective divide and the viewport, snapped.
 struct SnappedVertex {

@@ -30,7 +30,7 @@ bool reaches(const BinRecord& r, int x0, int y0, int x1, int y1) {
 }
 
 // A clockwise (area2 > 0) triangle with its bounding box clamped to the image.
-bool make_record(int32_t xs[3], int32_t ys[3], int width, int height, BinRecord& r) {
+bool make_record(int32_t xs[3], int32_t ys[3], int width, int height, BinRecord& r, SampleBox& box) {
   const int64_t area2 = (int64_t(xs[1]) - xs[0]) * (int64_t(ys[2]) - ys[0]) -
                         (int64_t(xs[2]) - xs[0]) * (int64_t(ys[1]) - ys[0]);
   if (area2 == 0) return false;
@@ -41,15 +41,15 @@ bool make_record(int32_t xs[3], int32_t ys[3], int width, int height, BinRecord&
   const int lo_y = std::max(0, *std::min_element(ys, ys + 3) / kSubpixelScale);
   const int hi_y = std::min(height - 1, *std::max_element(ys, ys + 3) / kSubpixelScale);
   if (lo_x > hi_x || lo_y > hi_y) return false;
-  r.min_x = int16_t(lo_x), r.max_x = int16_t(hi_x), r.min_y = int16_t(lo_y), r.max_y = int16_t(hi_y);
+  box = SampleBox{lo_x, lo_y, hi_x, hi_y};
   return true;
 }
 
-void check(const BinRecord& r, int width, int height, int& touched) {
-  for (int ty = r.min_y / kTileSize; ty <= r.max_y / kTileSize; ++ty) {
+void check(const BinRecord& r, const SampleBox& box, int width, int height, int& touched) {
+  for (int ty = box.min_y / kTileSize; ty <= box.max_y / kTileSize; ++ty) {
     int lo = 0, hi = 0;
-    touched_tile_span(r, ty, width, height, lo, hi);
-    for (int tx = r.min_x / kTileSize; tx <= r.max_x / kTileSize; ++tx) {
+    touched_tile_span(r, box, ty, width, height, lo, hi);
+    for (int tx = box.min_x / kTileSize; tx <= box.max_x / kTileSize; ++tx) {
       const bool expect = reaches(r, tx * kTileSize, ty * kTileSize, std::min(width, (tx + 1) * kTileSize),
                                   std::min(height, (ty + 1) * kTileSize));
       ASSERT_EQ(expect, tx >= lo && tx <= hi) << "tile (" << tx << ", " << ty << ") of " << width << "x" << height;
@@ -71,8 +71,9 @@ TEST(TouchedTileSpan, MatchesBruteForceOnRandomTriangles) {
       if (i % 3 == 0)  // vertices on tile corners: edges through the corners that decide
         for (int k = 0; k < 3; ++k) xs[k] -= xs[k] % (kTileSize * kSubpixelScale), ys[k] -= ys[k] % (kTileSize * kSubpixelScale);
       BinRecord r{};
-      if (!make_record(xs, ys, width, height, r)) continue;
-      check(r, width, height, touched);
+      SampleBox box{};
+      if (!make_record(xs, ys, width, height, r, box)) continue;
+      check(r, box, width, height, touched);
       ++checked;
     }
   }
@@ -89,8 +90,9 @@ TEST(TouchedTileSpan, HorizontalAndVerticalEdges) {
   for (const auto& t : tris) {
     int32_t xs[3] = {t[0], t[2], t[4]}, ys[3] = {t[1], t[3], t[5]};
     BinRecord r{};
-    ASSERT_TRUE(make_record(xs, ys, w, h, r));
-    check(r, w, h, touched);
+    SampleBox box{};
+    ASSERT_TRUE(make_record(xs, ys, w, h, r, box));
+    check(r, box, w, h, touched);
   }
   EXPECT_GT(touched, 4 * 50);
 }
