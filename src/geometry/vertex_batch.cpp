@@ -53,6 +53,22 @@ void VertexStage(const VertexJob& job) {
   const auto lo = hn::Set(df, float(kMinWindowCoord)), hi = hn::Set(df, float(kMaxWindowCoord));
   const auto scale = hn::Set(df, float(kSubpixelScale));
 
+  // Each plane's non-zero coefficients, in component order. (A plane with
+  // none gives d = 0 for every vertex, never outside: a zero term stands in.)
+  struct PlaneTerms {
+    int count;
+    int comp[4];
+    double coef[4];
+  };
+  PlaneTerms terms[6];
+  for (int k = 0; k < planes.count; ++k) {
+    PlaneTerms& pt = terms[k];
+    pt.count = 0;
+    for (int i = 0; i < 4; ++i)
+      if (planes.plane[k][i] != 0.0f) pt.comp[pt.count] = i, pt.coef[pt.count++] = double(planes.plane[k][i]);
+    if (pt.count == 0) pt.comp[0] = 0, pt.coef[0] = 0.0, pt.count = 1;
+  }
+
   alignas(64) float px[kMax], py[kMax], pz[kMax];
   alignas(64) float cx[kMax], cy[kMax], cz[kMax], cw[kMax];
   alignas(64) float r[kMax], depth[kMax];
@@ -78,7 +94,8 @@ void VertexStage(const VertexJob& job) {
                      hn::Set(df, m[12 + i]));
     };
     const auto c0 = row(0), c1 = row(1), c2 = row(2), c3 = row(3);
-    if (count == lanes) {
+    if (!job.clip) {
+    } else if (count == lanes) {
       hn::StoreInterleaved4(c0, c1, c2, c3, df, &job.clip[first].x);
     } else {
       hn::Store(c0, df, cx);
@@ -98,10 +115,9 @@ void VertexStage(const VertexJob& job) {
                                          hn::PromoteTo(dd, c3)};
     auto oc = hn::Zero(dd);
     for (int k = 0; k < planes.count; ++k) {
-      const glm::vec4& pl = planes.plane[k];
-      auto d = hn::Zero(dd);
-      for (int i = 0; i < 4; ++i)
-        if (pl[i] != 0.0f) d = hn::Add(d, hn::Mul(hn::Set(dd, double(pl[i])), dc[i]));
+      const PlaneTerms& pt = terms[k];
+      auto d = hn::Mul(hn::Set(dd, pt.coef[0]), dc[pt.comp[0]]);
+      for (int i = 1; i < pt.count; ++i) d = hn::Add(d, hn::Mul(hn::Set(dd, pt.coef[i]), dc[pt.comp[i]]));
       oc = hn::Add(oc, hn::IfThenElseZero(hn::Lt(d, hn::Zero(dd)), hn::Set(dd, double(1u << k))));
     }
     hn::Store(oc, dd, code);
@@ -181,7 +197,7 @@ void vertex_stage_scalar(const glm::vec3* positions, size_t n, const glm::mat4& 
   for (size_t i = 0; i < n; ++i) {
     const glm::vec3& p = positions[i];
     const glm::vec4 c = transform_to_clip(clip_from_world, p);
-    clip[i] = c;
+    if (clip) clip[i] = c;
     if (!is_finite(p) || !is_finite(c)) {
       outcode[i] = kOutcodeNonFinite;
       continue;

@@ -19,10 +19,13 @@ namespace catmull::detail {
 // space): its triangles are dropped and counted.
 inline constexpr uint8_t kOutcodeNonFinite = 0x80;
 
-// For positions[0 .. n): clip[i] = transform_to_clip(clip_from_world, p);
-// outcode[i] = kOutcodeNonFinite when p or clip[i] is not finite, else
-// clip_outcode(clip[i], planes); and, where outcode[i] == 0,
-// snapped[i] = snap_vertex(clip[i], params) (elsewhere snapped[i] is
+// For positions[0 .. n), with c = transform_to_clip(clip_from_world, p):
+// clip[i] = c where `clip` is not null (the front end leaves it null and
+// recomputes c, the same bits, for the few triangles it clips: storing 16
+// bytes a vertex cost more than that); outcode[i] = kOutcodeNonFinite when
+// p or c is not finite, else
+// clip_outcode(c, planes); and, where outcode[i] == 0,
+// snapped[i] = snap_vertex(c, params) (elsewhere snapped[i] is
 // unspecified). The arithmetic is the scalar functions', operation for
 // operation: float products and sums in their order, never fused, the
 // outcodes' plane distances in double, and snapping's fused multiply-add

@@ -59,7 +59,6 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
   }
   vertex_base_.back() = nv;
   triangle_base_.back() = nt;
-  clip_.resize(nv);
   snapped_.resize(nv);
   outcode_.resize(nv);
 
@@ -78,7 +77,6 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
       if (o.ndc) {
         for (uint64_t i = g; i < end; ++i, ++p) {
           const glm::vec4 c(*p, 1.0f);
-          clip_[i] = c;
           if (!is_finite(*p)) {
             outcode_[i] = kNonFinite;
             continue;
@@ -87,9 +85,9 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
           if (outcode_[i] == 0) snapped_[i] = snap_vertex(c, f.params);
         }
       } else if (f.simd) {
-        vertex_stage_simd(p, end - g, f.clip_from_world, f.planes, f.params, &clip_[g], &outcode_[g], &snapped_[g]);
+        vertex_stage_simd(p, end - g, f.clip_from_world, f.planes, f.params, nullptr, &outcode_[g], &snapped_[g]);
       } else {
-        vertex_stage_scalar(p, end - g, f.clip_from_world, f.planes, f.params, &clip_[g], &outcode_[g], &snapped_[g]);
+        vertex_stage_scalar(p, end - g, f.clip_from_world, f.planes, f.params, nullptr, &outcode_[g], &snapped_[g]);
       }
       g = end;
     }
@@ -181,7 +179,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
       if (!inside) {
         // Only clipping reads the clip position (setup_planes has the
         // snapped vertex), and it reads every varying slot.
-        c.clip = clip_[gv[k]];
+        c.clip = o.ndc ? glm::vec4(*p[k], 1.0f) : transform_to_clip(f.clip_from_world, *p[k]);  // the vertex stage's bits
         std::fill(std::begin(c.var), std::end(c.var), 0.0f);
       }
       if (needs(kVarB1, 2)) {

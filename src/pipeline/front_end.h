@@ -74,7 +74,6 @@ class FrontEnd {
   void setup_chunk(const FrontEndFrame& frame, FrontEndChunk& chunk, uint64_t first, uint64_t last) const;
 
   // Per vertex of the flattened scene, reused across frames.
-  std::vector<glm::vec4> clip_;
   std::vector<SnappedVertex> snapped_;
   std::vector<uint8_t> outcode_;  // clip_outcode, or kNonFinite
   // Per mesh.
