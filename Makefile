@@ -44,10 +44,10 @@ bench-peer: deps
 	cmake --build $(BENCH_BUILD) -j $(JOBS) --target catmull_peer_bench
 	./$(BENCH_BUILD)/bench/catmull_peer_bench $(BENCH_ARGS)
 
-# Render time against triangle count: a watertight grid of 1M, 2M, 5M and
-# 10M triangles at 1920x1080, then a least-squares linear fit
-# (docs/PERFORMANCE.md). Same build folder; flags in BENCH_ARGS (e.g.
-# BENCH_ARGS="--mesh sphere --path reference").
+# Render time against triangle count: one mesh of 1M, 2M, 5M and 10M
+# triangles at 1920x1080 (layers of 4x4-pixel grid cells: triangles keep
+# their size), then a least-squares linear fit (docs/PERFORMANCE.md). Same
+# build folder; flags in BENCH_ARGS (e.g. BENCH_ARGS="--mesh sphere --path reference").
 bench-scale: deps
 	cmake -S . -B $(BENCH_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DCATMULL_BUILD_TESTS=OFF $(CMAKE_FLAGS)
 	cmake --build $(BENCH_BUILD) -j $(JOBS) --target catmull_scale_bench

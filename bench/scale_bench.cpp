@@ -1,20 +1,22 @@
 // catmull_scale_bench: render time against triangle count at 1920x1080
 // (the requirement: "a 10-million-triangle mesh at 1920x1080 renders, with
 // time growing linearly with triangle count"). For each N (default 1M, 2M,
-// 5M, 10M triangles) it builds one watertight indexed mesh (a grid filling
-// the view, or a UV sphere), renders warm-up frames, then times the median
+// 5M, 10M triangles) it builds one indexed mesh (default `layers`: grids of
+// 4 x 4 pixel cells one behind the other, so triangles keep their size as N
+// grows; `grid`: one watertight grid filling the view, whose cells shrink;
+// `sphere`: a UV sphere), renders warm-up frames, then times the median
 // of a few Renderer::render calls (clear + render, wall clock on the calling
 // thread, RenderOptions::threads workers; Blinn shading, standard depth, no
 // culling, no AOVs: the bench scenes' settings). The mesh and the renderer
 // are made once per N and freed before the next one.
 //
 // Output (stdout):
-//   scale-bench: path=P simd=T mesh=grid threads=N width=1920 height=1080
+//   scale-bench: path=P simd=T mesh=layers threads=N width=1920 height=1080
 //   scale-bench: tris=N ms=X                         (one line per N)
 //   scale-bench: fit ms = A + B * Mtri, r2=R         (least squares over the lines above)
 // Progress, mesh sizes, frame spreads and peak RSS go to stderr.
 //
-// Usage: catmull_scale_bench [--tris 1,2,5,10 (millions)] [--mesh grid|sphere]
+// Usage: catmull_scale_bench [--tris 1,2,5,10 (millions)] [--mesh layers|grid|sphere]
 //          [--frames 5] [--warmup 1] [--threads 0] [--path fast|reference]
 //          [--simd TARGET]
 #include <sys/resource.h>
@@ -36,7 +38,7 @@ using catmull::bench::BenchScene;
 
 struct Args {
   std::vector<double> mtris = {1, 2, 5, 10};  // millions of triangles
-  std::string mesh = "grid";
+  std::string mesh = "layers";
   int frames = 5;
   int warmup = 1;
   int threads = 0;  // 0: all cores
@@ -47,7 +49,7 @@ struct Args {
 int usage(const std::string& problem) {
   std::fprintf(stderr,
                "catmull_scale_bench: %s\n"
-               "usage: catmull_scale_bench [--tris 1,2,5,10 (millions of triangles)] [--mesh grid|sphere]\n"
+               "usage: catmull_scale_bench [--tris 1,2,5,10 (millions of triangles)] [--mesh layers|grid|sphere]\n"
                "         [--frames N (default 5)] [--warmup N (default 1)] [--threads N (default 0: all cores)]\n"
                "         [--path fast|reference] [--simd TARGET (default best)]\n",
                problem.c_str());
@@ -87,7 +89,8 @@ int parse(int argc, char** argv, Args& a) {
         start = end + 1;
       }
     } else if (flag == "--mesh") {
-      if (value != "grid" && value != "sphere") return usage("--mesh takes grid or sphere");
+      if (value != "layers" && value != "grid" && value != "sphere")
+        return usage("--mesh takes layers, grid or sphere");
       a.mesh = value;
     } else if (flag == "--frames") {
       if (!parse_int(value, 1, 1000, a.frames)) return usage("--frames takes N in 1..1000");
@@ -154,8 +157,9 @@ int main(int argc, char** argv) {
   for (const double m : args.mtris) {
     const size_t wanted = size_t(std::llround(m * 1e6));
     auto t0 = std::chrono::steady_clock::now();
-    const BenchScene s = args.mesh == "grid" ? catmull::bench::make_scale_grid(wanted)
-                                             : catmull::bench::make_scale_sphere(wanted);
+    const BenchScene s = args.mesh == "grid"     ? catmull::bench::make_scale_grid(wanted)
+                         : args.mesh == "layers" ? catmull::bench::make_scale_layers(wanted)
+                                                 : catmull::bench::make_scale_sphere(wanted);
     const size_t vertices = s.scene.meshes.front().positions.size();
     std::fprintf(stderr, "scale-bench: built a %s of %zu triangles, %zu vertices, in %.2f s\n", args.mesh.c_str(),
                  s.triangles, vertices, ms_since(t0) * 1e-3);

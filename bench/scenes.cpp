@@ -94,20 +94,17 @@ Scene make_soup(int count, float min_px, float max_px, uint64_t seed) {
 
 // A watertight indexed grid of cells_x x cells_y quads in the plane z = 0,
 // 5% past every image edge, normal +z, colours a smooth gradient.
-Scene make_grid(int cells_x, int cells_y) {
-  const float hh = half_height_at(kCameraDistance) * 1.05f;
+// Appends to `mesh` a grid of cells_x x cells_y cells facing the camera at
+// eye distance d, 5% past every image edge.
+void add_grid(Mesh& mesh, int cells_x, int cells_y, float d) {
+  const float hh = half_height_at(d) * 1.05f;
   const float hw = hh * kAspect;
-  Mesh mesh;
-  mesh.name = "grid";
-  const size_t vertices = size_t(cells_x + 1) * size_t(cells_y + 1);
-  mesh.positions.reserve(vertices);
-  mesh.normals.reserve(vertices);
-  mesh.colors.reserve(vertices);
-  mesh.indices.reserve(size_t(cells_x) * size_t(cells_y) * 6);
+  const float z = kCameraDistance - d;
+  const uint32_t first = uint32_t(mesh.positions.size());
   for (int j = 0; j <= cells_y; ++j) {
     for (int i = 0; i <= cells_x; ++i) {
       const float u = float(i) / float(cells_x), v = float(j) / float(cells_y);
-      mesh.positions.emplace_back(-hw + 2.0f * hw * u, hh - 2.0f * hh * v, 0.0f);
+      mesh.positions.emplace_back(-hw + 2.0f * hw * u, hh - 2.0f * hh * v, z);
       mesh.normals.emplace_back(0.0f, 0.0f, 1.0f);
       mesh.colors.emplace_back(0.2f + 0.8f * u, 0.2f + 0.8f * v, 0.6f, 1.0f);
     }
@@ -115,11 +112,22 @@ Scene make_grid(int cells_x, int cells_y) {
   const uint32_t row = uint32_t(cells_x + 1);
   for (int j = 0; j < cells_y; ++j) {
     for (int i = 0; i < cells_x; ++i) {
-      const uint32_t a = uint32_t(j) * row + uint32_t(i), b = a + 1, c = a + row, d = c + 1;
+      const uint32_t a = first + uint32_t(j) * row + uint32_t(i), b = a + 1, c = a + row, e = c + 1;
       // Counter-clockwise seen from +z (rows run downwards in y).
-      mesh.indices.insert(mesh.indices.end(), {a, c, b, b, c, d});
+      mesh.indices.insert(mesh.indices.end(), {a, c, b, b, c, e});
     }
   }
+}
+
+Scene make_grid(int cells_x, int cells_y) {
+  Mesh mesh;
+  mesh.name = "grid";
+  const size_t vertices = size_t(cells_x + 1) * size_t(cells_y + 1);
+  mesh.positions.reserve(vertices);
+  mesh.normals.reserve(vertices);
+  mesh.colors.reserve(vertices);
+  mesh.indices.reserve(size_t(cells_x) * size_t(cells_y) * 6);
+  add_grid(mesh, cells_x, cells_y, kCameraDistance);
   Scene scene;
   scene.meshes.push_back(std::move(mesh));
   return scene;
@@ -233,6 +241,25 @@ BenchScene make_scale_grid(size_t triangles) {
   const int cells_y = std::max(1, int(std::lround(std::sqrt(cells * 9.0 / 16.0))));
   const int cells_x = std::max(1, int(std::lround(cells / double(cells_y))));
   return finish("grid", make_grid(cells_x, cells_y), soup_camera());
+}
+
+BenchScene make_scale_layers(size_t triangles) {
+  // 480 x 270 cells of 4 x 4 pixels a layer (259,200 triangles), layers
+  // front to back from eye distance 2 in steps of 0.05.
+  constexpr int kCellsX = 480, kCellsY = 270;
+  constexpr size_t kPerLayer = size_t(2) * kCellsX * kCellsY;
+  const int layers = std::max(1, int(std::lround(double(triangles) / double(kPerLayer))));
+  Mesh mesh;
+  mesh.name = "layers";
+  const size_t vertices = size_t(layers) * (kCellsX + 1) * (kCellsY + 1);
+  mesh.positions.reserve(vertices);
+  mesh.normals.reserve(vertices);
+  mesh.colors.reserve(vertices);
+  mesh.indices.reserve(size_t(layers) * kPerLayer * 3);
+  for (int l = 0; l < layers; ++l) add_grid(mesh, kCellsX, kCellsY, 2.0f + 0.05f * float(l));
+  Scene scene;
+  scene.meshes.push_back(std::move(mesh));
+  return finish("layers", std::move(scene), soup_camera());
 }
 
 BenchScene make_scale_sphere(size_t triangles) {

@@ -46,6 +46,10 @@ Result<BenchScene> make_scene(const std::string& name,
 // Vertices are shared: about triangles / 2 of them, 40 bytes each, plus 12
 // bytes of indices per triangle (10M triangles: about 320 MB).
 BenchScene make_scale_grid(size_t triangles);
+// - layers: triangles that keep their size as N grows: grids of 4 x 4 pixel
+//   cells (259,200 triangles each) filling the view, N / 259,200 of them
+//   (rounded) one behind the other, drawn front to back.
+BenchScene make_scale_layers(size_t triangles);
 BenchScene make_scale_sphere(size_t triangles);
 
 }  // namespace catmull::bench
