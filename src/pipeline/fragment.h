@@ -151,12 +151,20 @@ inline void shade_color(const FrameContext& fc, const SetupTriangle& t, const fl
   }
 }
 
+// Where a sample's depth and id AOVs go: the pixel's slots of fb.depth and
+// fb.id, or of a tile's copies of them; null where the AOV is not asked for.
+struct AovSlots {
+  float* depth = nullptr;
+  uint32_t* id = nullptr;
+};
+
 // Everything after a passed depth test: interpolation, alpha cutoff, the z
 // write into *zslot, AOVs and shading of the sample at pixel (x, y) with
 // window depth z, its RGBA8 colour in `color` (the pixel's slot of
-// fb.color, or of a tile's copy of it).
+// fb.color, or of a tile's copy of it), its depth and id in `aov` (bary and
+// normal straight into fb).
 inline void fragment_after_depth(const FrameContext& fc, const SetupTriangle& t, int x, int y, float z,
-                                 float* zslot, uint8_t* color, ThreadCounters& counters) {
+                                 float* zslot, uint8_t* color, const AovSlots& aov, ThreadCounters& counters) {
   Framebuffer& fb = *fc.fb;
   const size_t p = size_t(y) * size_t(fb.width) + size_t(x);
   const float dx = offset_x(t, x);
@@ -185,18 +193,18 @@ inline void fragment_after_depth(const FrameContext& fc, const SetupTriangle& t,
   if (fc.options->depth_write) *zslot = z;
   ++counters.shaded;
 
-  if (!fb.depth.empty()) {
+  if (aov.depth) {
     // Eye depth along the view axis is w_clip for a perspective camera; an
     // orthographic one interpolates -z_eye; with --ndc, the window depth
     // (z_ndc + 1) / 2 of the OpenGL convention.
     if (fc.options->ndc) {
       const float z_plane = t.depth.at(dx, dy);
-      fb.depth[p] = fc.ndc_reversed ? 1.0f - z_plane : z_plane;
+      *aov.depth = fc.ndc_reversed ? 1.0f - z_plane : z_plane;
     } else {
-      fb.depth[p] = fc.ortho ? var[kVarEyeDepth] : w;
+      *aov.depth = fc.ortho ? var[kVarEyeDepth] : w;
     }
   }
-  if (!fb.id.empty()) fb.id[p] = t.id;
+  if (aov.id) *aov.id = t.id;
   if (!fb.bary.empty()) {
     fb.bary[2 * p] = var[kVarB1];
     fb.bary[2 * p + 1] = var[kVarB2];
@@ -212,9 +220,10 @@ inline void fragment_after_depth(const FrameContext& fc, const SetupTriangle& t,
 }
 
 // The AOVs of a sample that passed, for the fast path's batch shading (the
-// colour comes from shade_batch): the same values fragment_after_depth writes.
-// (The id is written by the caller.)
-inline void fragment_aovs(const FrameContext& fc, const SetupTriangle& t, int x, int y) {
+// colour comes from shade_batch): the same values fragment_after_depth writes,
+// the depth into *depth_slot (null: none asked for). (The id is written by
+// the caller.)
+inline void fragment_aovs(const FrameContext& fc, const SetupTriangle& t, int x, int y, float* depth_slot) {
   Framebuffer& fb = *fc.fb;
   const size_t p = size_t(y) * size_t(fb.width) + size_t(x);
   if (fb.depth.empty() && fb.bary.empty() && fb.normal.empty()) return;
@@ -225,12 +234,12 @@ inline void fragment_aovs(const FrameContext& fc, const SetupTriangle& t, int x,
     const float q = t.var[k].at(dx, dy);
     return fc.perspective ? q * w : q;
   };
-  if (!fb.depth.empty()) {
+  if (depth_slot) {
     if (fc.options->ndc) {
       const float z_plane = t.depth.at(dx, dy);
-      fb.depth[p] = fc.ndc_reversed ? 1.0f - z_plane : z_plane;
+      *depth_slot = fc.ndc_reversed ? 1.0f - z_plane : z_plane;
     } else {
-      fb.depth[p] = fc.ortho ? var(kVarEyeDepth) : w;
+      *depth_slot = fc.ortho ? var(kVarEyeDepth) : w;
     }
   }
   if (!fb.bary.empty()) {
@@ -255,7 +264,8 @@ inline void process_fragment(const FrameContext& fc, const SetupTriangle& t, int
   if (!fb.overdraw.empty()) ++fb.overdraw[p];
   const float z = sample_depth(t, offset_x(t, x), offset_y(t, y));
   if (!depth_passes(fc.depth_func, z, fb.zbuffer[p])) return;
-  fragment_after_depth(fc, t, x, y, z, &fb.zbuffer[p], fb.color.data() + 4 * p, counters);
+  const AovSlots aov{fb.depth.empty() ? nullptr : &fb.depth[p], fb.id.empty() ? nullptr : &fb.id[p]};
+  fragment_after_depth(fc, t, x, y, z, &fb.zbuffer[p], fb.color.data() + 4 * p, aov, counters);
 }
 
 }  // namespace catmull::detail

@@ -153,6 +153,9 @@ struct TiledPath::TileState {
   // The tile's colour, row-major (kTileSize pixels a row), RGBA8: shaded
   // here, written to fb.color once the tile is done.
   alignas(64) uint8_t color[4 * kTileSize * kTileSize];
+  // The depth and id AOVs likewise (when asked for), row-major.
+  alignas(64) float depth[kTileSize * kTileSize];
+  alignas(64) uint32_t id[kTileSize * kTileSize];
   float zmin[kBlocksPerTile], zmax[kBlocksPerTile];
   uint64_t valid[kBlocksPerTile];
   float tile_min = 0.0f, tile_max = 0.0f;
@@ -318,8 +321,6 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
   std::fill(std::begin(clear_row), std::end(clear_row), fc.clear_color);
   for (int y = ty0; y < ty0 + th; ++y) {
     const size_t row = size_t(y) * size_t(width_) + size_t(tx0);
-    if (!fb.depth.empty()) std::fill_n(fb.depth.data() + row, tw, 0.0f);
-    if (!fb.id.empty()) std::fill_n(fb.id.data() + row, tw, kNoTriangle);
     if (!fb.bary.empty()) std::fill_n(fb.bary.data() + 2 * row, 2 * tw, 0.0f);
     if (!fb.normal.empty()) std::fill_n(fb.normal.data() + 3 * row, 3 * tw, 0.0f);
     if (!fb.overdraw.empty()) std::fill_n(fb.overdraw.data() + row, tw, 0u);
@@ -327,19 +328,34 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
   const float clear = fc.clear_depth;
   size_t total = 0;
   for (const FrontEndChunk& ch : chunks) total += ch.bin_start[size_t(tile) + 1] - ch.bin_start[size_t(tile)];
+  const bool depth_aov = !fb.depth.empty(), id_aov = !fb.id.empty();
   if (total == 0) {
-    float clear_z[kTileSize];
+    float clear_z[kTileSize], clear_depth[kTileSize];
+    uint32_t clear_id[kTileSize];
     std::fill(std::begin(clear_z), std::end(clear_z), clear);
+    std::fill(std::begin(clear_depth), std::end(clear_depth), 0.0f);
+    std::fill(std::begin(clear_id), std::end(clear_id), kNoTriangle);
     for (int y = ty0; y < ty0 + th; ++y) {
       const size_t row = size_t(y) * size_t(width_) + size_t(tx0);
       stream_copy(fb.color.data() + 4 * row, clear_row, 4 * size_t(tw));
       stream_copy(fb.zbuffer.data() + row, clear_z, sizeof(float) * size_t(tw));
+      if (depth_aov) stream_copy(fb.depth.data() + row, clear_depth, sizeof(float) * size_t(tw));
+      if (id_aov) stream_copy(fb.id.data() + row, clear_id, sizeof(uint32_t) * size_t(tw));
     }
     return;
   }
-  for (int y = 0; y < th; ++y) std::memcpy(ts.color + 4 * kTileSize * y, clear_row, 4 * size_t(tw));
-  // A pixel's colour slot in the tile, and a block's first row there.
-  auto color_at = [&](int x, int y) { return ts.color + 4 * (size_t(y - ty0) * kTileSize + size_t(x - tx0)); };
+  for (int y = 0; y < th; ++y) {
+    std::memcpy(ts.color + 4 * kTileSize * y, clear_row, 4 * size_t(tw));
+    if (depth_aov) std::fill_n(ts.depth + kTileSize * y, tw, 0.0f);
+    if (id_aov) std::fill_n(ts.id + kTileSize * y, tw, kNoTriangle);
+  }
+  // A pixel's slots in the tile's colour, depth and id.
+  auto tile_index = [&](int x, int y) { return size_t(y - ty0) * kTileSize + size_t(x - tx0); };
+  auto color_at = [&](int x, int y) { return ts.color + 4 * tile_index(x, y); };
+  auto depth_at = [&](int x, int y) { return depth_aov ? ts.depth + tile_index(x, y) : nullptr; };
+  auto aov_at = [&](int x, int y) {
+    return AovSlots{depth_at(x, y), id_aov ? ts.id + tile_index(x, y) : nullptr};
+  };
 
   std::fill(std::begin(ts.z), std::end(ts.z), clear);
   for (int b = 0; b < kBlocksPerTile; ++b) {
@@ -499,22 +515,23 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
           }
 
           if (batch) {
-            if (!fb.id.empty()) {
+            if (id_aov) {
               for (uint64_t m = pass; m; m &= m - 1) {
                 const int p = std::countr_zero(m);
-                fb.id[size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize)] = t.id;
+                ts.id[tile_index(x0 + p % kBlockSize, y0 + p / kBlockSize)] = t.id;
               }
             }
             counters.shaded += uint64_t(bit_count(pass));
             if (!need_full) continue;
             if (simd_eye_depth) {
               // The common visibility output: eye depth w of a perspective camera.
-              block_reciprocal(t.inv_w.v0, t.inv_w.dvdx, t.inv_w.dvdy, args.fx, args.fy, pass,
-                               fb.depth.data() + size_t(y0) * size_t(width_) + size_t(x0), size_t(width_));
+              block_reciprocal(t.inv_w.v0, t.inv_w.dvdx, t.inv_w.dvdy, args.fx, args.fy, pass, depth_at(x0, y0),
+                               size_t(kTileSize));
             } else if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
               for (uint64_t m = pass; m; m &= m - 1) {
                 const int p = std::countr_zero(m);
-                fragment_aovs(fc, full, x0 + p % kBlockSize, y0 + p / kBlockSize);
+                fragment_aovs(fc, full, x0 + p % kBlockSize, y0 + p / kBlockSize,
+                              depth_at(x0 + p % kBlockSize, y0 + p / kBlockSize));
               }
             }
             if (!shade) continue;
@@ -537,10 +554,10 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
               std::memcpy(color_at(x0 + p % kBlockSize, y0 + p / kBlockSize), &ts.rgba[n++], 4);
             }
           } else if (textured) {
-            if (!fb.id.empty()) {
+            if (id_aov) {
               for (uint64_t m = pass; m; m &= m - 1) {
                 const int p = std::countr_zero(m);
-                fb.id[size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize)] = t.id;
+                ts.id[tile_index(x0 + p % kBlockSize, y0 + p / kBlockSize)] = t.id;
               }
             }
             // uv at every pixel centre of the block (uv_at's arithmetic, which
@@ -552,7 +569,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             for (uint64_t m = pass; m; m &= m - 1, ++n) {
               const int p = std::countr_zero(m);
               const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
-              fragment_aovs(fc, full, x, y);
+              fragment_aovs(fc, full, x, y, depth_at(x, y));
               ts.dx[n] = offset_x(full, x);
               ts.dy[n] = offset_y(full, y);
               const int q = p & ~(kBlockSize + 1);  // the quad's top-left pixel
@@ -583,7 +600,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
               const int p = std::countr_zero(m);
               const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
               const float z = sample_depth(full, offset_x(full, x), offset_y(full, y));
-              fragment_after_depth(fc, full, x, y, z, zb + p, color_at(x, y), counters);
+              fragment_after_depth(fc, full, x, y, z, zb + p, color_at(x, y), aov_at(x, y), counters);
             }
             if (o.depth_write) {
               block_depth_range(zb, range);
@@ -597,8 +614,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
     }
   }
 
-  // The colour and depths go to the framebuffer when this thread has taken
-  // its next tile (write_out).
+  // The colour, depths and depth and id AOVs go to the framebuffer when
+  // this thread has taken its next tile (write_out).
   ts.pending_tile = tile;
   ts.pending_fb = &fb;
 }
@@ -620,6 +637,8 @@ void TiledPath::write_out(TileState& ts) const {
     for (int x = 0; x < kTileSize; x += kBlockSize)
       std::memcpy(z_row + x, src + size_t(x / kBlockSize) * kBlockPixels, sizeof(float) * kBlockSize);
     stream_copy(fb.zbuffer.data() + row, z_row, sizeof(float) * size_t(tw));
+    if (!fb.depth.empty()) stream_copy(fb.depth.data() + row, ts.depth + kTileSize * size_t(y), sizeof(float) * size_t(tw));
+    if (!fb.id.empty()) stream_copy(fb.id.data() + row, ts.id + kTileSize * size_t(y), sizeof(uint32_t) * size_t(tw));
   }
 }
 
