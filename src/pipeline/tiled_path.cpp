@@ -356,6 +356,22 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
   auto aov_at = [&](int x, int y) {
     return AovSlots{depth_at(x, y), id_aov ? ts.id + tile_index(x, y) : nullptr};
   };
+  // The id AOV of the pixels `pass` of the block at (x0, y0).
+  auto write_ids = [&](int x0, int y0, uint64_t pass, uint32_t id) {
+    if (!id_aov) return;
+    for (uint64_t m = pass; m; m &= m - 1) {
+      const int p = std::countr_zero(m);
+      ts.id[tile_index(x0 + p % kBlockSize, y0 + p / kBlockSize)] = id;
+    }
+  };
+  // ts.rgba[0..] (the batch shader's output, compacted) to the pixels `pass`.
+  auto scatter_colours = [&](int x0, int y0, uint64_t pass) {
+    int n = 0;
+    for (uint64_t m = pass; m; m &= m - 1) {
+      const int p = std::countr_zero(m);
+      std::memcpy(color_at(x0 + p % kBlockSize, y0 + p / kBlockSize), &ts.rgba[n++], 4);
+    }
+  };
 
   std::fill(std::begin(ts.z), std::end(ts.z), clear);
   for (int b = 0; b < kBlocksPerTile; ++b) {
@@ -515,12 +531,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
           }
 
           if (batch) {
-            if (id_aov) {
-              for (uint64_t m = pass; m; m &= m - 1) {
-                const int p = std::countr_zero(m);
-                ts.id[tile_index(x0 + p % kBlockSize, y0 + p / kBlockSize)] = t.id;
-              }
-            }
+            write_ids(x0, y0, pass, t.id);
             counters.shaded += uint64_t(bit_count(pass));
             if (!need_full) continue;
             if (simd_eye_depth) {
@@ -548,18 +559,9 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
               ts.dy[n] = offset_y(full, y0 + p / kBlockSize);
             }
             shade_batch(sb, ts.dx, ts.dy, n, ts.rgba);
-            n = 0;
-            for (uint64_t m = pass; m; m &= m - 1) {
-              const int p = std::countr_zero(m);
-              std::memcpy(color_at(x0 + p % kBlockSize, y0 + p / kBlockSize), &ts.rgba[n++], 4);
-            }
+            scatter_colours(x0, y0, pass);
           } else if (textured) {
-            if (id_aov) {
-              for (uint64_t m = pass; m; m &= m - 1) {
-                const int p = std::countr_zero(m);
-                ts.id[tile_index(x0 + p % kBlockSize, y0 + p / kBlockSize)] = t.id;
-              }
-            }
+            write_ids(x0, y0, pass, t.id);
             // uv at every pixel centre of the block (uv_at's arithmetic, which
             // is also fragment_after_depth's q * w), then uv_frame's quad
             // differences: the block is 8-aligned, so each 2x2 quad lies in it.
@@ -590,11 +592,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             tb.tex_b = ts.b;
             tb.tex_a = ts.a;
             shade_batch(tb, ts.dx, ts.dy, n, ts.rgba);
-            n = 0;
-            for (uint64_t m = pass; m; m &= m - 1) {
-              const int p = std::countr_zero(m);
-              std::memcpy(color_at(x0 + p % kBlockSize, y0 + p / kBlockSize), &ts.rgba[n++], 4);
-            }
+            scatter_colours(x0, y0, pass);
           } else {
             for (uint64_t m = pass; m; m &= m - 1) {
               const int p = std::countr_zero(m);
