@@ -62,8 +62,9 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
   snapped_.resize(nv);
   outcode_.resize(nv);
 
-  // ---- vertex stage: clip position, outcode and snapped window position of
-  // every vertex, once (a vertex is shared by ~6 triangles of a mesh).
+  // ---- vertex stage: outcode and snapped window position of every vertex,
+  // once (a vertex is shared by ~6 triangles of a mesh; its clip position
+  // is recomputed only for triangles that are clipped).
   // Each thread takes a contiguous range of vertices, mesh by mesh: the
   // fast path's SIMD stage (vertex_stage_simd) or the scalar one, which give
   // the same bits; --ndc positions are clip coordinates already (w = 1).
