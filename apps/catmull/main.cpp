@@ -224,13 +224,13 @@ const char* path_name(const catmull::RenderOptions& o) {
 void print_stats(const std::string& prefix, const catmull::RenderOptions& o, const catmull::RenderStats& s) {
   std::printf(
       "catmull: stats %spath=%s simd=%s triangles_in=%llu triangles_nonfinite=%llu "
-      "triangles_clipped=%llu triangles_culled=%llu triangles_degenerate=%llu "
+      "triangles_clipped=%llu triangles_culled=%llu triangles_degenerate=%llu triangles_empty=%llu "
       "triangles_rasterized=%llu fragments=%llu fragments_shaded=%llu samples=%d "
       "shader_invocations=%llu oit_fragments=%llu oit_overflow=%d\n",
       prefix.c_str(), path_name(o), catmull::simd_target().c_str(), (unsigned long long)s.triangles_in,
       (unsigned long long)s.triangles_nonfinite, (unsigned long long)s.triangles_clipped,
       (unsigned long long)s.triangles_culled, (unsigned long long)s.triangles_degenerate,
-      (unsigned long long)s.triangles_rasterized, (unsigned long long)s.fragments,
+      (unsigned long long)s.triangles_empty, (unsigned long long)s.triangles_rasterized, (unsigned long long)s.fragments,
       (unsigned long long)s.fragments_shaded, o.samples(), (unsigned long long)s.shader_invocations,
       (unsigned long long)s.oit_fragments, s.oit_overflow ? 1 : 0);
 }

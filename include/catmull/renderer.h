@@ -19,11 +19,11 @@ struct RenderStats {
   uint64_t triangles_clipped = 0;    // crossed a clip plane (near, far, guard band)
   uint64_t triangles_culled = 0;     // dropped by face culling
   uint64_t triangles_degenerate = 0; // zero area after snapping
-  // Set up and sent to the rasterizer (after clipping). Not sent, and not
-  // counted anywhere: triangles found at setup to cover no sample (a box
-  // between sample positions, or at 1x a box of at most 2x2 pixels whose
-  // centres it misses).
-  uint64_t triangles_rasterized = 0;
+  // Found at setup to cover no sample: a bounding box between sample
+  // positions (or outside the image), or, at 1x, a box of at most 2x2
+  // pixels whose centres it misses. Not rasterized.
+  uint64_t triangles_empty = 0;
+  uint64_t triangles_rasterized = 0; // set up and sent to the rasterizer (after clipping)
   uint64_t fragments = 0;            // samples covered
   uint64_t fragments_shaded = 0;     // samples that passed the depth test
   // Colour shader runs: one per shaded sample at 1x and under SSAA, one

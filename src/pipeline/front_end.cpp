@@ -33,6 +33,7 @@ RenderStats FrontEnd::stats() const {
     s.triangles_clipped += c.stats.triangles_clipped;
     s.triangles_culled += c.stats.triangles_culled;
     s.triangles_degenerate += c.stats.triangles_degenerate;
+    s.triangles_empty += c.stats.triangles_empty;
     s.triangles_rasterized += c.stats.triangles_rasterized;
   }
   return s;
@@ -161,7 +162,10 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
         ++stats.triangles_degenerate;
         return;
       }
-      if (sr == SetupResult::kEmpty) return;
+      if (sr == SetupResult::kEmpty) {
+        ++stats.triangles_empty;
+        return;
+      }
     }
 
     // The corners' varyings (only the slots the frame needs).
@@ -254,7 +258,10 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
         ++stats.triangles_degenerate;
         continue;
       }
-      if (sr == SetupResult::kEmpty) continue;
+      if (sr == SetupResult::kEmpty) {
+        ++stats.triangles_empty;
+        continue;
+      }
       st.id = id;
       st.mesh = uint32_t(m);
       st.flat_color = flat_color;
@@ -281,6 +288,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
                                        snapped_.data(), mesh_params_[m], counts);
       stats.triangles_culled += counts.culled;
       stats.triangles_degenerate += counts.degenerate;
+      stats.triangles_empty += counts.empty;
       for (; rest; rest &= rest - 1) process(g + uint64_t(std::countr_zero(rest)), m);
       g += n;
     }

@@ -145,10 +145,12 @@ uint64_t TriageTriangles(const TriageJob& job) {
     const auto valid = hn::Not(flagged);
     const auto is_degenerate = hn::And(valid, degenerate);
     const auto is_culled = hn::AndNot(degenerate, hn::And(valid, culled));  // (culled excludes area2 == 0 anyway)
-    const auto decided = hn::Or(is_degenerate, hn::Or(is_culled, hn::And(valid, to_dmask(empty))));
+    const auto is_empty = hn::AndNot(degenerate, hn::AndNot(culled, hn::And(valid, to_dmask(empty))));
+    const auto decided = hn::Or(is_degenerate, hn::Or(is_culled, is_empty));
     const uint64_t live = count >= 64 ? ~uint64_t{0} : (uint64_t{1} << count) - 1;
     job.counts->degenerate += uint64_t(__builtin_popcountll(lane_bits(dd, is_degenerate) & live));
     job.counts->culled += uint64_t(__builtin_popcountll(lane_bits(dd, is_culled) & live));
+    job.counts->empty += uint64_t(__builtin_popcountll(lane_bits(dd, is_empty) & live));
     scalar |= (~lane_bits(dd, decided) & live) << first;
   }
   return scalar;

@@ -17,6 +17,7 @@ namespace catmull::detail {
 struct TriageCounts {
   uint64_t culled = 0;      // setup_geometry would return kCulled
   uint64_t degenerate = 0;  // kDegenerate (zero area after snapping)
+  uint64_t empty = 0;       // kEmpty (covers no sample)
 };
 
 // Triangles t in [0, n), n <= 64, with corners vertex_base + indices[3t + k]
@@ -24,9 +25,9 @@ struct TriageCounts {
 // stage left them). Bit t of the result is set when the front end must
 // process triangle t one by one: a corner outside a clip plane or not
 // finite (outcode != 0), a corner that did not snap (!valid), or a
-// triangle setup_geometry keeps. The others are culled, degenerate (both
-// counted into `counts`) or empty (not counted), exactly as
-// setup_geometry decides them with `params`.
+// triangle setup_geometry keeps. The others are culled, degenerate or
+// empty, counted into `counts`, exactly as setup_geometry decides them
+// with `params`.
 uint64_t triage_triangles(const uint32_t* indices, size_t n, uint64_t vertex_base, const uint8_t* outcode,
                           const SnappedVertex* snapped, const SetupParams& params, TriageCounts& counts);
 

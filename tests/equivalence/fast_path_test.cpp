@@ -43,7 +43,7 @@ namespace {
 using test::SoupKind;
 
 // A new RenderStats field or Framebuffer buffer must be compared below.
-static_assert(sizeof(RenderStats) == 11 * sizeof(uint64_t),
+static_assert(sizeof(RenderStats) == 12 * sizeof(uint64_t),
               "RenderStats changed: compare the new field in stats_differences()");
 static_assert(sizeof(Framebuffer) <= 4 * sizeof(int) + alignof(std::vector<float>) + 9 * sizeof(std::vector<float>),
               "Framebuffer changed: compare the new buffer in differences()");
@@ -122,6 +122,7 @@ void stats_differences(const RenderStats& want, const RenderStats& got, std::vec
   field("triangles_clipped", want.triangles_clipped, got.triangles_clipped);
   field("triangles_culled", want.triangles_culled, got.triangles_culled);
   field("triangles_degenerate", want.triangles_degenerate, got.triangles_degenerate);
+  field("triangles_empty", want.triangles_empty, got.triangles_empty);
   field("triangles_rasterized", want.triangles_rasterized, got.triangles_rasterized);
   field("fragments", want.fragments, got.fragments);
   field("fragments_shaded", want.fragments_shaded, got.fragments_shaded);
@@ -1123,6 +1124,15 @@ TEST(FastPathOptions, CullModes) {
         EXPECT_GT(ref.stats.triangles_culled, 1000u) << label;
       }
       EXPECT_GT(ref.stats.triangles_rasterized, 50u) << label;
+      // Nothing here is clipped, so every triangle is counted exactly once.
+      EXPECT_EQ(ref.stats.triangles_clipped, 0u) << label;
+      EXPECT_EQ(ref.stats.triangles_nonfinite + ref.stats.triangles_culled + ref.stats.triangles_degenerate +
+                    ref.stats.triangles_empty + ref.stats.triangles_rasterized,
+                ref.stats.triangles_in)
+          << label;
+      if (msaa == 1) {
+        EXPECT_GT(ref.stats.triangles_empty, 1000u) << label;
+      }
     }
   }
   // Single-sided PBR materials are back-face culled without an explicit mode.

@@ -79,6 +79,7 @@ std::vector<std::string> differences(const Framebuffer& want, const Framebuffer&
   auto field = [&](const char* name, uint64_t a, uint64_t b) {
     if (a != b) out.push_back(std::string(name) + " " + std::to_string(b) + ", expected " + std::to_string(a));
   };
+  field("triangles_empty", ws.triangles_empty, gs.triangles_empty);
   field("triangles_rasterized", ws.triangles_rasterized, gs.triangles_rasterized);
   field("fragments", ws.fragments, gs.fragments);
   field("fragments_shaded", ws.fragments_shaded, gs.fragments_shaded);
