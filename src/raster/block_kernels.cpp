@@ -11,6 +11,7 @@
 #include <cstring>
 
 #include "raster/block_kernels.h"
+#include "simd/mask_bits-inl.h"
 
 #ifndef CATMULL_BLOCK_KERNELS_TABLES
 #define CATMULL_BLOCK_KERNELS_TABLES
@@ -36,15 +37,6 @@ HWY_BEFORE_NAMESPACE();
 namespace catmull::detail {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
-
-template <class D, class M>
-HWY_INLINE uint64_t mask_bits(D d, M m) {
-  uint8_t bytes[8] = {};
-  hn::StoreMaskBits(d, m, bytes);
-  uint64_t bits = 0;
-  std::memcpy(&bits, bytes, sizeof(bits));
-  return bits & ((hn::Lanes(d) >= 64) ? ~uint64_t{0} : ((uint64_t{1} << hn::Lanes(d)) - 1));
-}
 
 template <class D>
 HWY_INLINE hn::Mask<D> bits_mask(D d, uint64_t bits) {

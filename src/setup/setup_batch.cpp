@@ -12,6 +12,7 @@
 
 #include "catmull/limits.h"
 #include "setup/setup_batch.h"
+#include "simd/mask_bits-inl.h"
 
 #ifndef CATMULL_SETUP_BATCH_JOB
 #define CATMULL_SETUP_BATCH_JOB
@@ -33,15 +34,6 @@ HWY_BEFORE_NAMESPACE();
 namespace catmull::detail {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
-
-template <class D, class M>
-HWY_INLINE uint64_t lane_bits(D d, M m) {
-  uint8_t bytes[8] = {};
-  hn::StoreMaskBits(d, m, bytes);
-  uint64_t bits = 0;
-  std::memcpy(&bits, bytes, sizeof(bits));
-  return bits & ((uint64_t{1} << hn::Lanes(d)) - 1);
-}
 
 uint64_t TriageTriangles(const TriageJob& job) {
   const hn::ScalableTag<double> dd;
@@ -148,10 +140,10 @@ uint64_t TriageTriangles(const TriageJob& job) {
     const auto is_empty = hn::AndNot(degenerate, hn::AndNot(culled, hn::And(valid, to_dmask(empty))));
     const auto decided = hn::Or(is_degenerate, hn::Or(is_culled, is_empty));
     const uint64_t live = count >= 64 ? ~uint64_t{0} : (uint64_t{1} << count) - 1;
-    job.counts->degenerate += uint64_t(__builtin_popcountll(lane_bits(dd, is_degenerate) & live));
-    job.counts->culled += uint64_t(__builtin_popcountll(lane_bits(dd, is_culled) & live));
-    job.counts->empty += uint64_t(__builtin_popcountll(lane_bits(dd, is_empty) & live));
-    scalar |= (~lane_bits(dd, decided) & live) << first;
+    job.counts->degenerate += uint64_t(__builtin_popcountll(mask_bits(dd, is_degenerate) & live));
+    job.counts->culled += uint64_t(__builtin_popcountll(mask_bits(dd, is_culled) & live));
+    job.counts->empty += uint64_t(__builtin_popcountll(mask_bits(dd, is_empty) & live));
+    scalar |= (~mask_bits(dd, decided) & live) << first;
   }
   return scalar;
 }
