@@ -1,7 +1,7 @@
 // Highway kernel of vertex_batch.h, compiled once per SIMD target. Vertices
 // go through in groups of as many lanes as a vector of doubles has (the
 // outcodes' plane distances are double, as clip_outcode computes them), the
-// positions transposed into lanes and the results back out by plain loops.
+// positions transposed into lanes and each result field stored as a vector.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "geometry/vertex_batch.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
@@ -26,8 +26,7 @@ struct VertexJob {
   const ClipPlanes* planes;
   const SetupParams* params;
   glm::vec4* clip;
-  uint8_t* outcode;
-  SnappedVertex* snapped;
+  VertexSlots out;
 };
 
 }  // namespace catmull::detail
@@ -71,9 +70,13 @@ void VertexStage(const VertexJob& job) {
 
   alignas(64) float px[kMax], py[kMax], pz[kMax];
   alignas(64) float cx[kMax], cy[kMax], cz[kMax], cw[kMax];
+  const hn::Rebind<uint8_t, decltype(dd)> d8;
+  const auto izero = hn::Zero(di);
+  // The last, partial group goes through these.
   alignas(64) float r[kMax], depth[kMax];
-  alignas(64) int32_t sx[kMax], sy[kMax], valid[kMax], finite[kMax];
-  alignas(64) double code[kMax];
+  alignas(64) int32_t sx[kMax], sy[kMax];
+  alignas(64) uint8_t code[kMax];
+  const VertexSlots& out = job.out;
 
   for (size_t first = 0; first < job.n; first += lanes) {
     const size_t count = std::min(lanes, job.n - first);
@@ -106,7 +109,6 @@ void VertexStage(const VertexJob& job) {
     }
     const auto fin = hn::And(hn::And(hn::And(hn::IsFinite(x), hn::IsFinite(y)), hn::And(hn::IsFinite(z), hn::IsFinite(c0))),
                              hn::And(hn::IsFinite(c1), hn::And(hn::IsFinite(c2), hn::IsFinite(c3))));
-    hn::Store(hn::VecFromMask(di, hn::RebindMask(di, fin)), di, finite);
 
     // clip_outcode: per plane, the double sum of the products of its
     // non-zero coefficients in x, y, z, w order (each product exact), as
@@ -120,7 +122,6 @@ void VertexStage(const VertexJob& job) {
       for (int i = 1; i < pt.count; ++i) d = hn::Add(d, hn::Mul(hn::Set(dd, pt.coef[i]), dc[pt.comp[i]]));
       oc = hn::Add(oc, hn::IfThenElseZero(hn::Lt(d, hn::Zero(dd)), hn::Set(dd, double(1u << k))));
     }
-    hn::Store(oc, dd, code);
 
     // snap_vertex.
     const auto rw = hn::Div(one, c3);
@@ -139,36 +140,48 @@ void VertexStage(const VertexJob& job) {
     const auto vxw = hn::Load(df, xs), vyw = hn::Load(df, ys);
 #endif
     const auto ok = hn::And(hn::And(hn::Ge(vxw, lo), hn::Le(vxw, hi)), hn::And(hn::Ge(vyw, lo), hn::Le(vyw, hi)));
-    hn::Store(hn::VecFromMask(di, hn::RebindMask(di, ok)), di, valid);
+    const auto ok_i = hn::RebindMask(di, ok);
+    hn::Vec<decltype(di)> ix, iy;
 #if HWY_TARGET == HWY_SCALAR
     // (Highway's scalar NearestInt adds 0.5 in float, which can round up
     // below a tie: round as snap_vertex does.)
-    sx[0] = valid[0] ? int32_t(std::nearbyint(hn::GetLane(vxw) * float(kSubpixelScale))) : 0;
-    sy[0] = valid[0] ? int32_t(std::nearbyint(hn::GetLane(vyw) * float(kSubpixelScale))) : 0;
+    const bool valid = hn::GetLane(hn::VecFromMask(di, ok_i)) != 0;
+    ix = hn::Set(di, valid ? int32_t(std::nearbyint(hn::GetLane(vxw) * float(kSubpixelScale))) : 0);
+    iy = hn::Set(di, valid ? int32_t(std::nearbyint(hn::GetLane(vyw) * float(kSubpixelScale))) : 0);
     (void)scale;
 #else
     // cvtps2dq: to nearest, ties to even (MXCSR's default), as snap_vertex.
-    hn::Store(hn::IfThenElseZero(hn::RebindMask(di, ok), hn::NearestInt(hn::Mul(vxw, scale))), di, sx);
-    hn::Store(hn::IfThenElseZero(hn::RebindMask(di, ok), hn::NearestInt(hn::Mul(vyw, scale))), di, sy);
+    ix = hn::IfThenElseZero(ok_i, hn::NearestInt(hn::Mul(vxw, scale)));
+    iy = hn::IfThenElseZero(ok_i, hn::NearestInt(hn::Mul(vyw, scale)));
 #endif
-    hn::Store(rw, df, r);
     hn::Vec<decltype(df)> dep;
     if (p.reversed_z) dep = zn;
     else if (p.ndc_reversed) dep = hn::Sub(half, hn::Mul(zn, half));
     else dep = hn::Add(hn::Mul(zn, half), half);
-    hn::Store(hn::IfThenElseZero(ok, dep), df, depth);
-
-    for (size_t i = 0; i < count; ++i) {
-      const size_t g = first + i;
-      const uint8_t c = finite[i] ? uint8_t(code[i]) : kOutcodeNonFinite;
-      job.outcode[g] = c;
-      if (c != 0) continue;
-      SnappedVertex& s = job.snapped[g];
-      s.x = sx[i];
-      s.y = sy[i];
-      s.r = r[i];
-      s.depth = depth[i];
-      s.valid = valid[i] != 0;
+    dep = hn::IfThenElseZero(ok, dep);
+    // The outcode: the planes' bits, kOutcodeUnsnapped where none is set
+    // but the snapping failed, kOutcodeNonFinite over everything.
+    auto oci = hn::DemoteTo(di, oc);
+    oci = hn::Or(oci, hn::IfThenZeroElse(hn::Or(ok_i, hn::Ne(oci, izero)), hn::Set(di, kOutcodeUnsnapped)));
+    oci = hn::IfThenElse(hn::RebindMask(di, fin), oci, hn::Set(di, kOutcodeNonFinite));
+    const auto oc8 = hn::DemoteTo(d8, oci);
+    if (count == lanes) {
+      hn::StoreU(oc8, d8, out.outcode + first);
+      hn::StoreU(ix, di, out.x + first);
+      hn::StoreU(iy, di, out.y + first);
+      hn::StoreU(rw, df, out.r + first);
+      hn::StoreU(dep, df, out.depth + first);
+    } else {
+      hn::Store(oc8, d8, code);
+      hn::Store(ix, di, sx);
+      hn::Store(iy, di, sy);
+      hn::Store(rw, df, r);
+      hn::Store(dep, df, depth);
+      std::memcpy(out.outcode + first, code, count);
+      std::memcpy(out.x + first, sx, count * sizeof(int32_t));
+      std::memcpy(out.y + first, sy, count * sizeof(int32_t));
+      std::memcpy(out.r + first, r, count * sizeof(float));
+      std::memcpy(out.depth + first, depth, count * sizeof(float));
     }
   }
 }
@@ -183,27 +196,25 @@ namespace catmull::detail {
 HWY_EXPORT(VertexStage);
 
 void vertex_stage_simd(const glm::vec3* positions, size_t n, const glm::mat4& clip_from_world,
-                       const ClipPlanes& planes, const SetupParams& params, glm::vec4* clip, uint8_t* outcode,
-                       SnappedVertex* snapped) {
+                       const ClipPlanes& planes, const SetupParams& params, glm::vec4* clip, const VertexSlots& out) {
   float m[16];
   for (int c = 0; c < 4; ++c)
     for (int r = 0; r < 4; ++r) m[4 * c + r] = clip_from_world[c][r];
-  HWY_DYNAMIC_DISPATCH(VertexStage)(VertexJob{positions, n, m, &planes, &params, clip, outcode, snapped});
+  HWY_DYNAMIC_DISPATCH(VertexStage)(VertexJob{positions, n, m, &planes, &params, clip, out});
 }
 
 void vertex_stage_scalar(const glm::vec3* positions, size_t n, const glm::mat4& clip_from_world,
-                         const ClipPlanes& planes, const SetupParams& params, glm::vec4* clip, uint8_t* outcode,
-                         SnappedVertex* snapped) {
+                         const ClipPlanes& planes, const SetupParams& params, glm::vec4* clip, const VertexSlots& out) {
   for (size_t i = 0; i < n; ++i) {
     const glm::vec3& p = positions[i];
     const glm::vec4 c = transform_to_clip(clip_from_world, p);
     if (clip) clip[i] = c;
     if (!is_finite(p) || !is_finite(c)) {
-      outcode[i] = kOutcodeNonFinite;
+      out.outcode[i] = kOutcodeNonFinite;
       continue;
     }
-    outcode[i] = uint8_t(clip_outcode(c, planes));
-    if (outcode[i] == 0) snapped[i] = snap_vertex(c, params);
+    const uint8_t code = uint8_t(clip_outcode(c, planes));
+    out.store(i, code, code == 0 ? snap_vertex(c, params) : SnappedVertex{});
   }
 }
 

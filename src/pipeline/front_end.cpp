@@ -11,8 +11,6 @@ namespace catmull::detail {
 
 namespace {
 
-constexpr uint8_t kNonFinite = kOutcodeNonFinite;
-
 // Base colour of a corner: vertex colour, else material, else 0.75 grey.
 glm::vec4 corner_base(const Mesh& mesh, uint32_t i) {
   if (!mesh.colors.empty()) return mesh.colors[i];
@@ -60,8 +58,13 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
   }
   vertex_base_.back() = nv;
   triangle_base_.back() = nt;
-  snapped_.resize(nv);
   outcode_.resize(nv);
+  snapped_x_.resize(nv);
+  snapped_y_.resize(nv);
+  snapped_r_.resize(nv);
+  snapped_depth_.resize(nv);
+  vertices_ = VertexSlots{outcode_.data(), snapped_x_.data(), snapped_y_.data(), snapped_r_.data(),
+                          snapped_depth_.data()};
 
   // ---- vertex stage: outcode and snapped window position of every vertex,
   // once (a vertex is shared by ~6 triangles of a mesh; its clip position
@@ -80,16 +83,16 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
         for (uint64_t i = g; i < end; ++i, ++p) {
           const glm::vec4 c(*p, 1.0f);
           if (!is_finite(*p)) {
-            outcode_[i] = kNonFinite;
+            outcode_[i] = kOutcodeNonFinite;
             continue;
           }
-          outcode_[i] = uint8_t(clip_outcode(c, f.planes));
-          if (outcode_[i] == 0) snapped_[i] = snap_vertex(c, f.params);
+          const uint8_t code = uint8_t(clip_outcode(c, f.planes));
+          vertices_.store(i, code, code == 0 ? snap_vertex(c, f.params) : SnappedVertex{});
         }
       } else if (f.simd) {
-        vertex_stage_simd(p, end - g, f.clip_from_world, f.planes, f.params, nullptr, &outcode_[g], &snapped_[g]);
+        vertex_stage_simd(p, end - g, f.clip_from_world, f.planes, f.params, nullptr, vertices_.at(g));
       } else {
-        vertex_stage_scalar(p, end - g, f.clip_from_world, f.planes, f.params, nullptr, &outcode_[g], &snapped_[g]);
+        vertex_stage_scalar(p, end - g, f.clip_from_world, f.planes, f.params, nullptr, vertices_.at(g));
       }
       g = end;
     }
@@ -136,15 +139,17 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
     const uint32_t* idx = &mesh.indices[3 * t];
     const uint64_t gv[3] = {vb + idx[0], vb + idx[1], vb + idx[2]};
     const uint8_t oc[3] = {outcode_[gv[0]], outcode_[gv[1]], outcode_[gv[2]]};
-    if ((oc[0] | oc[1] | oc[2]) & kNonFinite) {
+    if ((oc[0] | oc[1] | oc[2]) & kOutcodeNonFinite) {
       ++stats.triangles_nonfinite;
       return;
     }
-    if (oc[0] & oc[1] & oc[2]) {  // clip_triangle's kOutside
+    if (oc[0] & oc[1] & oc[2] & kOutcodePlanes) {  // clip_triangle's kOutside
       ++stats.triangles_clipped;
       return;
     }
-    const bool inside = (oc[0] | oc[1] | oc[2]) == 0;
+    // (A corner inside whose snapping failed makes the triangle degenerate
+    // in setup_geometry.)
+    const bool inside = ((oc[0] | oc[1] | oc[2]) & kOutcodePlanes) == 0;
 
     // A triangle inside every clip plane is decided from its snapped
     // vertices before any varying is built: most small triangles end here.
@@ -152,7 +157,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
     bool swapped = false;
     SnappedVertex s[3];
     if (inside) {
-      for (int k = 0; k < 3; ++k) s[k] = snapped_[gv[k]];
+      for (int k = 0; k < 3; ++k) s[k] = vertices_.snapped(gv[k]);
       const SetupResult sr = setup_geometry(s, sp, geo, swapped);
       if (sr == SetupResult::kCulled) {
         ++stats.triangles_culled;
@@ -284,8 +289,8 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
     while (g < mesh_end) {
       const size_t n = size_t(std::min<uint64_t>(64, mesh_end - g));
       TriageCounts counts;
-      uint64_t rest = triage_triangles(indices + 3 * (g - triangle_base_[m]), n, vertex_base_[m], outcode_.data(),
-                                       snapped_.data(), mesh_params_[m], counts);
+      uint64_t rest = triage_triangles(indices + 3 * (g - triangle_base_[m]), n, vertex_base_[m], vertices_,
+                                       mesh_params_[m], counts);
       stats.triangles_culled += counts.culled;
       stats.triangles_degenerate += counts.degenerate;
       stats.triangles_empty += counts.empty;

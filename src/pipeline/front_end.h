@@ -13,6 +13,7 @@
 #include "catmull/limits.h"
 #include "catmull/renderer.h"
 #include "geometry/clip.h"
+#include "geometry/vertex_batch.h"
 #include "pipeline/fragment.h"
 #include "setup/triangle_setup.h"
 #include "threading/pool.h"
@@ -73,9 +74,13 @@ class FrontEnd {
  private:
   void setup_chunk(const FrontEndFrame& frame, FrontEndChunk& chunk, uint64_t first, uint64_t last) const;
 
-  // Per vertex of the flattened scene, reused across frames.
-  std::vector<SnappedVertex> snapped_;
-  std::vector<uint8_t> outcode_;  // clip_outcode, or kNonFinite
+  // Per vertex of the flattened scene, reused across frames: the vertex
+  // stage's output (vertex_batch.h), one array a field, and vertices_
+  // pointing into them.
+  std::vector<uint8_t> outcode_;
+  std::vector<int32_t> snapped_x_, snapped_y_;
+  std::vector<float> snapped_r_, snapped_depth_;
+  VertexSlots vertices_;
   // Per mesh.
   std::vector<uint64_t> vertex_base_;
   std::vector<uint64_t> triangle_base_;

@@ -21,8 +21,7 @@ struct TriageJob {
   const uint32_t* indices;
   size_t n;
   uint64_t vertex_base;
-  const uint8_t* outcode;
-  const SnappedVertex* snapped;
+  VertexSlots vertices;
   const SetupParams* params;
   TriageCounts* counts;
 };
@@ -43,34 +42,54 @@ uint64_t TriageTriangles(const TriageJob& job) {
   const SetupParams& p = *job.params;
   const bool single_sample = p.sample_lo == kSubpixelHalf && p.sample_hi == kSubpixelHalf;
 
+  const VertexSlots& vs = job.vertices;
+  const auto izero = hn::Zero(di);
+  // A soup's corners are consecutive (indices[j] == indices[0] + j): then
+  // the x and y of a group's corners are three vector loads each.
+  // (An OR of differences, which the compiler vectorizes.)
+  const uint32_t i0 = job.n > 0 ? job.indices[0] : 0;
+  uint32_t differs = 0;
+  for (uint32_t j = 0; j < uint32_t(3 * job.n); ++j) differs |= job.indices[j] ^ (i0 + j);
+  const bool consecutive = job.n > 0 && differs == 0;
+
   alignas(64) int32_t vx[3][kMax], vy[3][kMax], flag[kMax];
   uint64_t scalar = 0;
   for (size_t first = 0; first < job.n; first += lanes) {
     const size_t count = std::min(lanes, job.n - first);
-    for (size_t i = 0; i < lanes; ++i) {
-      if (i >= count) {
-        for (int k = 0; k < 3; ++k) vx[k][i] = vy[k][i] = 0;
-        flag[i] = 1;  // past the end: handled by nobody (masked off below)
-        continue;
+    hn::Vec<decltype(di)> x0, x1, x2, y0, y1, y2;
+    if (consecutive && count == lanes) {
+      const uint64_t v = job.vertex_base + i0 + 3 * first;
+      hn::LoadInterleaved3(di, vs.x + v, x0, x1, x2);
+      hn::LoadInterleaved3(di, vs.y + v, y0, y1, y2);
+      const uint8_t* oc = vs.outcode + v;
+      for (size_t i = 0; i < lanes; ++i) flag[i] = oc[3 * i] | oc[3 * i + 1] | oc[3 * i + 2];
+    } else {
+      for (size_t i = 0; i < lanes; ++i) {
+        if (i >= count) {
+          for (int k = 0; k < 3; ++k) vx[k][i] = vy[k][i] = 0;
+          flag[i] = 1;  // past the end: handled by nobody (masked off below)
+          continue;
+        }
+        const uint32_t* idx = job.indices + 3 * (first + i);
+        uint32_t any = 0;
+        for (int k = 0; k < 3; ++k) {
+          const uint64_t g = job.vertex_base + idx[k];
+          any |= vs.outcode[g];
+          vx[k][i] = vs.x[g];
+          vy[k][i] = vs.y[g];
+        }
+        flag[i] = int32_t(any);
       }
-      const uint32_t* idx = job.indices + 3 * (first + i);
-      uint32_t any = 0;
-      for (int k = 0; k < 3; ++k) {
-        const uint64_t g = job.vertex_base + idx[k];
-        const SnappedVertex& s = job.snapped[g];
-        any |= job.outcode[g];
-        // A corner outside or not snapped: the scalar front end (snapped is
-        // only meaningful where the outcode is 0).
-        any |= job.outcode[g] == 0 && !s.valid;
-        vx[k][i] = job.outcode[g] == 0 ? s.x : 0;
-        vy[k][i] = job.outcode[g] == 0 ? s.y : 0;
-      }
-      flag[i] = any != 0;
+      x0 = hn::Load(di, vx[0]), x1 = hn::Load(di, vx[1]), x2 = hn::Load(di, vx[2]);
+      y0 = hn::Load(di, vy[0]), y1 = hn::Load(di, vy[1]), y2 = hn::Load(di, vy[2]);
     }
-    const auto x0 = hn::Load(di, vx[0]), x1 = hn::Load(di, vx[1]), x2 = hn::Load(di, vx[2]);
-    const auto y0 = hn::Load(di, vy[0]), y1 = hn::Load(di, vy[1]), y2 = hn::Load(di, vy[2]);
+    // A corner outside, not finite or not snapped (outcode != 0): the
+    // scalar front end. Its x and y are unspecified: zeroed, to keep the
+    // arithmetic below in range.
+    const auto flagged_i = hn::Ne(hn::Load(di, flag), izero);
+    x0 = hn::IfThenZeroElse(flagged_i, x0), x1 = hn::IfThenZeroElse(flagged_i, x1), x2 = hn::IfThenZeroElse(flagged_i, x2);
+    y0 = hn::IfThenZeroElse(flagged_i, y0), y1 = hn::IfThenZeroElse(flagged_i, y1), y2 = hn::IfThenZeroElse(flagged_i, y2);
     const auto to_d = [&](auto v) { return hn::PromoteTo(dd, v); };
-    const auto izero = hn::Zero(di);
     // Masks between the double lanes and the int32 lanes (same count, other width).
     const auto to_dmask = [&](auto mi) { return hn::Ne(to_d(hn::IfThenElseZero(mi, hn::Set(di, 1))), hn::Zero(dd)); };
     const auto to_imask = [&](auto md) { return hn::Ne(hn::DemoteTo(di, hn::IfThenElseZero(md, hn::Set(dd, 1.0))), izero); };
@@ -133,7 +152,7 @@ uint64_t TriageTriangles(const TriageJob& job) {
       empty = hn::Or(empty, hn::AndNot(to_imask(covered), tiny));
     }
     // The outcome setup_geometry would give, in its order: degenerate, culled, empty, kept.
-    const auto flagged = to_dmask(hn::Ne(hn::Load(di, flag), izero));
+    const auto flagged = to_dmask(flagged_i);
     const auto valid = hn::Not(flagged);
     const auto is_degenerate = hn::And(valid, degenerate);
     const auto is_culled = hn::AndNot(degenerate, hn::And(valid, culled));  // (culled excludes area2 == 0 anyway)
@@ -157,9 +176,9 @@ namespace catmull::detail {
 
 HWY_EXPORT(TriageTriangles);
 
-uint64_t triage_triangles(const uint32_t* indices, size_t n, uint64_t vertex_base, const uint8_t* outcode,
-                          const SnappedVertex* snapped, const SetupParams& params, TriageCounts& counts) {
-  return HWY_DYNAMIC_DISPATCH(TriageTriangles)(TriageJob{indices, n, vertex_base, outcode, snapped, &params, &counts});
+uint64_t triage_triangles(const uint32_t* indices, size_t n, uint64_t vertex_base, const VertexSlots& vertices,
+                          const SetupParams& params, TriageCounts& counts) {
+  return HWY_DYNAMIC_DISPATCH(TriageTriangles)(TriageJob{indices, n, vertex_base, vertices, &params, &counts});
 }
 
 }  // namespace catmull::detail

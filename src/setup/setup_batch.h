@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "geometry/vertex_batch.h"
 #include "setup/triangle_setup.h"
 
 namespace catmull::detail {
@@ -21,14 +22,13 @@ struct TriageCounts {
 };
 
 // Triangles t in [0, n), n <= 64, with corners vertex_base + indices[3t + k]
-// into the per-vertex outcode and snapped arrays (as the front end's vertex
-// stage left them). Bit t of the result is set when the front end must
-// process triangle t one by one: a corner outside a clip plane or not
-// finite (outcode != 0), a corner that did not snap (!valid), or a
-// triangle setup_geometry keeps. The others are culled, degenerate or
+// into `vertices` (as the front end's vertex stage left them). Bit t of the
+// result is set when the front end must process triangle t one by one: a
+// corner outside a clip plane, not finite or not snapped (outcode != 0),
+// or a triangle setup_geometry keeps. The others are culled, degenerate or
 // empty, counted into `counts`, exactly as setup_geometry decides them
 // with `params`.
-uint64_t triage_triangles(const uint32_t* indices, size_t n, uint64_t vertex_base, const uint8_t* outcode,
-                          const SnappedVertex* snapped, const SetupParams& params, TriageCounts& counts);
+uint64_t triage_triangles(const uint32_t* indices, size_t n, uint64_t vertex_base, const VertexSlots& vertices,
+                          const SetupParams& params, TriageCounts& counts);
 
 }  // namespace catmull::detail

@@ -47,7 +47,7 @@ std::vector<glm::vec3> test_positions() {
 struct Result {
   std::vector<glm::vec4> clip;
   std::vector<uint8_t> outcode;
-  std::vector<SnappedVertex> snapped;
+  std::vector<SnappedVertex> snapped;  // where outcode == 0
 };
 
 Result run(bool simd, const std::vector<glm::vec3>& p, size_t n, const glm::mat4& m, const ClipPlanes& planes,
@@ -55,15 +55,17 @@ Result run(bool simd, const std::vector<glm::vec3>& p, size_t n, const glm::mat4
   Result r;
   r.clip.resize(n);
   r.outcode.resize(n);
-  r.snapped.assign(n, SnappedVertex{});
-  (simd ? vertex_stage_simd : vertex_stage_scalar)(p.data(), n, m, planes, params, r.clip.data(), r.outcode.data(),
-                                                   r.snapped.data());
+  std::vector<int32_t> x(n), y(n);
+  std::vector<float> rw(n), depth(n);
+  const VertexSlots out{r.outcode.data(), x.data(), y.data(), rw.data(), depth.data()};
+  (simd ? vertex_stage_simd : vertex_stage_scalar)(p.data(), n, m, planes, params, r.clip.data(), out);
+  for (size_t i = 0; i < n; ++i) r.snapped.push_back(r.outcode[i] == 0 ? out.snapped(i) : SnappedVertex{});
   return r;
 }
 
 TEST(VertexStageSimd, EqualsScalarOnEveryTarget) {
   const std::vector<glm::vec3> p = test_positions();
-  int inside = 0, outside = 0, nonfinite = 0, invalid = 0;
+  int inside = 0, outside = 0, nonfinite = 0;
   for (const auto& [width, height] : {std::pair{1920, 1080}, std::pair{333, 257}}) {
     for (const DepthMode mode : {DepthMode::kReversed, DepthMode::kStandard}) {
       Camera cam;
@@ -92,7 +94,6 @@ TEST(VertexStageSimd, EqualsScalarOnEveryTarget) {
                 if (want.outcode[i] != 0) continue;
                 const SnappedVertex& a = want.snapped[i];
                 const SnappedVertex& b = got.snapped[i];
-                ASSERT_EQ(a.valid, b.valid);
                 ASSERT_EQ(a.x, b.x);
                 ASSERT_EQ(a.y, b.y);
                 ASSERT_TRUE(same_bits(a.r, b.r));
@@ -104,7 +105,6 @@ TEST(VertexStageSimd, EqualsScalarOnEveryTarget) {
             for (size_t i = 0; i < n; ++i) {
               if (want.outcode[i] == kOutcodeNonFinite) ++nonfinite;
               else if (want.outcode[i] != 0) ++outside;
-              else if (!want.snapped[i].valid) ++invalid;
               else ++inside;
             }
           }
@@ -116,7 +116,27 @@ TEST(VertexStageSimd, EqualsScalarOnEveryTarget) {
   EXPECT_GT(inside, 1000);
   EXPECT_GT(outside, 1000);
   EXPECT_GT(nonfinite, 10);
-  (void)invalid;
+}
+
+// A vertex inside every plane that does not snap: clip (0, 0, 0, 0), which
+// is on every plane (no distance below 0) and divides 0 by 0. Only a
+// degenerate matrix gets there; both stages mark it kOutcodeUnsnapped.
+TEST(VertexStageSimd, UnsnappedVerticesAreMarked) {
+  const int width = 64, height = 48;
+  const ClipPlanes planes = make_clip_planes(width, height, false, true);
+  SetupParams params;
+  params.width = width;
+  params.height = height;
+  const std::vector<glm::vec3> p(11, glm::vec3(0.5f, -0.25f, 2.0f));
+  const glm::mat4 zero(0.0f);
+  const Result want = run(false, p, p.size(), zero, planes, params);
+  for (size_t i = 0; i < p.size(); ++i) ASSERT_EQ(want.outcode[i], kOutcodeUnsnapped);
+  for (const std::string& target : simd_targets()) {
+    ASSERT_TRUE(set_simd_target(target));
+    const Result got = run(true, p, p.size(), zero, planes, params);
+    for (size_t i = 0; i < p.size(); ++i) ASSERT_EQ(got.outcode[i], kOutcodeUnsnapped) << target << " vertex " << i;
+  }
+  ASSERT_TRUE(set_simd_target(""));
 }
 
 // Clip coordinates exactly on the planes (an identity matrix: clip = (p, 1)),
@@ -146,7 +166,6 @@ TEST(VertexStageSimd, EqualsScalarOnThePlanes) {
         SCOPED_TRACE(target + " vertex " + std::to_string(i));
         ASSERT_EQ(want.outcode[i], got.outcode[i]);
         if (want.outcode[i] != 0) continue;
-        ASSERT_EQ(want.snapped[i].valid, got.snapped[i].valid);
         ASSERT_EQ(want.snapped[i].x, got.snapped[i].x);
         ASSERT_EQ(want.snapped[i].y, got.snapped[i].y);
         ASSERT_TRUE(same_bits(want.snapped[i].depth, got.snapped[i].depth));
