@@ -434,8 +434,15 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
           }
           if (tile_inside) {
             counters.fragments += full_tile_pixels;
-            continue;
+          } else {
+            // Only its covered samples to count: row spans in SIMD.
+            const PixelEdgeFn fn[3] = {{e[0].e00, e[0].a, e[0].b}, {e[1].e00, e[1].a, e[1].b},
+                                       {e[2].e00, e[2].a, e[2].b}};
+            const int x_lo = std::max<int>(box.min_x, tx0), x_hi = std::min<int>(box.max_x, tx0 + tw - 1);
+            const int y_lo = std::max<int>(box.min_y, ty0), y_hi = std::min<int>(box.max_y, ty0 + th - 1);
+            counters.fragments += count_covered(fn, x_lo, y_lo, x_hi - x_lo + 1, y_hi - y_lo + 1);
           }
+          continue;
         }
       }
 
@@ -500,7 +507,6 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
           if (crossing_count) cover &= block_coverage(crossing, crossing_count);
           if (cover == 0) continue;
           counters.fragments += cover == ~uint64_t{0} ? uint64_t(kBlockPixels) : uint64_t(bit_count(cover));
-          if (hidden_in_tile) continue;
           if (!fb.overdraw.empty()) {
             for (uint64_t m = cover; m; m &= m - 1) {
               const int p = std::countr_zero(m);

@@ -199,6 +199,47 @@ void BlockUv(const float* up, const float* vp, const float* wp, int32_t pfx, int
   }
 }
 
+uint64_t CountCovered(const PixelEdgeFn* edges, int x0, int y0, int w, int h) {
+  const hn::ScalableTag<double> d;
+  const size_t lanes = hn::Lanes(d);
+  const auto lo = hn::Set(d, double(x0)), hi = hn::Set(d, double(x0 + w - 1));
+  const auto zero = hn::Zero(d), one = hn::Set(d, 1.0);
+  auto total = zero;
+  for (int j0 = 0; j0 < h; j0 += int(lanes)) {
+    const auto j = hn::Add(hn::Set(d, double(y0 + j0)), hn::Iota(d, 0.0));
+    auto left = lo, right = hi;  // the row's covered span [left, right]
+    for (int k = 0; k < 3; ++k) {
+      const PixelEdgeFn& e = edges[k];
+      const auto a = hn::Set(d, double(e.a));
+      // E at pixel (0, j) (exact: integers below 2^53), and at column t.
+      const auto c = hn::Add(hn::Set(d, double(e.e00)), hn::Mul(hn::Set(d, double(e.b)), j));
+      auto at = [&](auto t) { return hn::Add(c, hn::Mul(a, t)); };
+      if (e.a == 0) {
+        // Inside on the whole row or nowhere on it.
+        right = hn::IfThenElse(hn::Ge(c, zero), right, hn::Sub(lo, one));
+      } else if (e.a > 0) {
+        // Inside for i >= ceil(-c / a), within one of the quotient's
+        // ceiling; clamped to [lo, hi + 1], then corrected.
+        auto t = hn::Ceil(hn::Mul(hn::Neg(c), hn::Set(d, 1.0 / double(e.a))));
+        t = hn::Min(hn::Max(t, lo), hn::Add(hi, one));
+        t = hn::IfThenElse(hn::And(hn::Gt(t, lo), hn::Ge(at(hn::Sub(t, one)), zero)), hn::Sub(t, one), t);
+        t = hn::IfThenElse(hn::And(hn::Le(t, hi), hn::Lt(at(t), zero)), hn::Add(t, one), t);
+        left = hn::Max(left, t);
+      } else {
+        // Inside for i <= floor(c / -a); clamped to [lo - 1, hi], corrected.
+        auto t = hn::Floor(hn::Mul(c, hn::Set(d, 1.0 / -double(e.a))));
+        t = hn::Min(hn::Max(t, hn::Sub(lo, one)), hi);
+        t = hn::IfThenElse(hn::And(hn::Lt(t, hi), hn::Ge(at(hn::Add(t, one)), zero)), hn::Add(t, one), t);
+        t = hn::IfThenElse(hn::And(hn::Ge(t, lo), hn::Lt(at(t), zero)), hn::Sub(t, one), t);
+        right = hn::Min(right, t);
+      }
+    }
+    const auto n = hn::Max(zero, hn::Add(hn::Sub(right, left), one));
+    total = hn::Add(total, hn::IfThenElseZero(hn::FirstN(d, size_t(h - j0)), n));
+  }
+  return uint64_t(hn::GetLane(hn::SumOfLanes(d, total)));
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace catmull::detail
 HWY_AFTER_NAMESPACE();
@@ -211,6 +252,12 @@ HWY_EXPORT(BlockDepthTest);
 HWY_EXPORT(BlockDepthRange);
 HWY_EXPORT(BlockReciprocal);
 HWY_EXPORT(BlockUv);
+HWY_EXPORT(CountCovered);
+
+uint64_t count_covered(const PixelEdgeFn edges[3], int x0, int y0, int w, int h) {
+  if (w <= 0 || h <= 0) return 0;
+  return HWY_DYNAMIC_DISPATCH(CountCovered)(edges, x0, y0, w, h);
+}
 
 void block_uv(const float u_plane[3], const float v_plane[3], const float w_plane[3], int32_t fx, int32_t fy,
               bool perspective, float* u, float* v) {

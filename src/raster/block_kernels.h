@@ -57,4 +57,18 @@ void block_reciprocal(float v0, float dvdx, float dvdy, int32_t fx, int32_t fy, 
 void block_uv(const float u_plane[3], const float v_plane[3], const float w_plane[3], int32_t fx, int32_t fy,
               bool perspective, float* u, float* v);
 
+// One edge of a triangle over whole pixels: pixel (i, j) of the image is
+// inside iff e00 + a * i + b * j >= 0 (the fill rule's bias in e00).
+struct PixelEdgeFn {
+  int64_t e00, a, b;
+};
+
+// The number of pixels (i, j) in [x0, x0 + w) x [y0, y0 + h) inside all
+// three edges: row by row, each edge's bound on i found by a division in
+// double and made exact by testing the integer edge function next to it.
+// Exact when |e00 + a i + b j| < 2^52 over the rectangle and its one-pixel
+// border (limits.h keeps every edge function of the image below 2^51).
+// Hierarchical Z counts with it the samples of a triangle hidden in a tile.
+uint64_t count_covered(const PixelEdgeFn edges[3], int x0, int y0, int w, int h);
+
 }  // namespace catmull::detail

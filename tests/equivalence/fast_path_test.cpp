@@ -1029,6 +1029,17 @@ TEST(FastPathDepth, DeepOverdrawFrontToBackAndBackToFront) {
         if (order != LayerOrder::kShuffled) {
           EXPECT_EQ(pixels_with_id_in(ref.fb, nearest, nearest + 2), pixels) << label;
         }
+        // The overdraw AOV turns hierarchical Z off: without it (and with
+        // no AOV at all) the hidden layers are rejected per tile and per
+        // block, and their covered samples still counted exactly.
+        for (const uint32_t aovs : {uint32_t(kAovAll & ~kAovOverdraw), uint32_t(kAovNone)}) {
+          o.aovs = aovs;
+          const std::string hiz_label = label + " aovs " + std::to_string(aovs);
+          const Reference hiz = check_fast_path(scene, Camera{}, o, hiz_label);
+          ASSERT_TRUE(hiz.ok);
+          EXPECT_EQ(hiz.stats.fragments, kLayers * pixels) << hiz_label;
+        }
+        o.aovs = kAovAll;
       }
     }
   }
