@@ -20,8 +20,9 @@
 
 namespace catmull::detail {
 
-// Per-thread counters, on separate cache lines; summed after a frame.
-struct ThreadCounters {
+// Per-thread counters, on separate cache lines (aligned, not only sized, so
+// that a vector of them never shares one); summed after a frame.
+struct alignas(64) ThreadCounters {
   uint64_t fragments = 0;
   uint64_t shaded = 0;
   uint64_t invocations = 0;  // shader runs (counted only where they differ from `shaded`: MSAA)

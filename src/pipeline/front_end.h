@@ -36,7 +36,9 @@ struct BinRecord {
 };
 static_assert(sizeof(BinRecord) == 64);
 
-struct FrontEndChunk {
+// (On its own cache lines: threads fill neighbouring chunks, and the
+// vectors' end pointers and the counters are written per triangle.)
+struct alignas(64) FrontEndChunk {
   std::vector<SetupTriangle> triangles;  // capacity kept across frames
   // Triangles of transparent meshes under Transparency::kOit and kSorted,
   // in order: drawn after every opaque one by TransparentPass. (Under
