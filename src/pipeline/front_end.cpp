@@ -1,6 +1,7 @@
 #include "pipeline/front_end.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 
 #include "catmull/camera.h"
@@ -17,6 +18,15 @@ glm::vec4 corner_base(const Mesh& mesh, uint32_t i) {
   if (mesh.material.base_color) return *mesh.material.base_color;
   return glm::vec4(0.75f, 0.75f, 0.75f, 1.0f);
 }
+
+// Triangles the SIMD triage decides at a time (its limit: one bit each of
+// a uint64_t), and 0, 1, 2, ... as the corners of a group's own vertices.
+constexpr size_t kTriageGroup = 64;
+const std::array<uint32_t, 3 * kTriageGroup> kGroupCorners = [] {
+  std::array<uint32_t, 3 * kTriageGroup> a{};
+  for (uint32_t i = 0; i < a.size(); ++i) a[i] = i;
+  return a;
+}();
 
 // Splits [0, n) into `parts` contiguous ranges; range k.
 inline uint64_t split(uint64_t n, int parts, int k) { return n * uint64_t(k) / uint64_t(parts); }
@@ -43,12 +53,18 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
   vertex_base_.resize(scene.meshes.size() + 1);
   triangle_base_.resize(scene.meshes.size() + 1);
   mesh_params_.resize(scene.meshes.size());
+  own_vertex_stage_.resize(scene.meshes.size());
   uint64_t nv = 0, nt = 0;
   for (size_t m = 0; m < scene.meshes.size(); ++m) {
     const Mesh& mesh = scene.meshes[m];
+    // A mesh whose every vertex has one corner on average (as many indices
+    // as positions: a soup, an STL file) goes through the SIMD vertex stage
+    // group by group in setup_chunk, where its output stays in the cache;
+    // it has no range in the frame's vertex arrays.
+    own_vertex_stage_[m] = f.simd && !o.ndc && mesh.indices.size() == mesh.positions.size();
     vertex_base_[m] = nv;
     triangle_base_[m] = nt;
-    nv += mesh.positions.size();
+    if (!own_vertex_stage_[m]) nv += mesh.positions.size();
     nt += mesh.triangle_count();
     SetupParams& sp = mesh_params_[m];
     sp = f.params;
@@ -77,7 +93,7 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
     size_t m = size_t(std::upper_bound(vertex_base_.begin(), vertex_base_.end(), first) - vertex_base_.begin()) - 1;
     for (uint64_t g = first; g < last; ++m) {
       const uint64_t end = std::min(last, vertex_base_[m + 1]);
-      if (end <= g) continue;
+      if (end <= g) continue;  // (an empty mesh, or one with its own vertex stage)
       const glm::vec3* p = scene.meshes[m].positions.data() + (g - vertex_base_[m]);
       if (o.ndc) {
         for (uint64_t i = g; i < end; ++i, ++p) {
@@ -126,19 +142,18 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
   if (first >= last) return;
   size_t mesh_index = size_t(std::upper_bound(triangle_base_.begin(), triangle_base_.end(), first) - triangle_base_.begin()) - 1;
 
-  // Triangle g of mesh m, one by one (the scalar front end).
-  auto process = [&](uint64_t g, size_t m) {
+  // Triangle g of mesh m, one by one (the scalar front end), its corners'
+  // vertex-stage output at vs[slot[0..2]].
+  auto process = [&](uint64_t g, size_t m, const VertexSlots& vs, const uint64_t slot[3]) {
     const Mesh& mesh = scene.meshes[m];
     const SetupParams& sp = mesh_params_[m];
     // Where the mesh's set-up triangles go: transparent ones after the opaque.
     std::vector<SetupTriangle>& out =
         f.fc->materials[m].transparent && o.transparency != Transparency::kUnsorted ? chunk.transparent
                                                                                      : chunk.triangles;
-    const uint64_t vb = vertex_base_[m];
     const uint64_t t = g - triangle_base_[m];
     const uint32_t* idx = &mesh.indices[3 * t];
-    const uint64_t gv[3] = {vb + idx[0], vb + idx[1], vb + idx[2]};
-    const uint8_t oc[3] = {outcode_[gv[0]], outcode_[gv[1]], outcode_[gv[2]]};
+    const uint8_t oc[3] = {vs.outcode[slot[0]], vs.outcode[slot[1]], vs.outcode[slot[2]]};
     if ((oc[0] | oc[1] | oc[2]) & kOutcodeNonFinite) {
       ++stats.triangles_nonfinite;
       return;
@@ -157,7 +172,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
     bool swapped = false;
     SnappedVertex s[3];
     if (inside) {
-      for (int k = 0; k < 3; ++k) s[k] = vertices_.snapped(gv[k]);
+      for (int k = 0; k < 3; ++k) s[k] = vs.snapped(slot[k]);
       const SetupResult sr = setup_geometry(s, sp, geo, swapped);
       if (sr == SetupResult::kCulled) {
         ++stats.triangles_culled;
@@ -274,27 +289,70 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
     }
   };
 
+  // Where a triangle's corners are in the frame's vertex arrays.
+  auto global_slots = [&](uint64_t g, size_t m, uint64_t slot[3]) {
+    const uint32_t* idx = &scene.meshes[m].indices[3 * (g - triangle_base_[m])];
+    for (int k = 0; k < 3; ++k) slot[k] = vertex_base_[m] + idx[k];
+  };
+  // A group's own vertex-stage output (own_vertex_stage meshes): corner k
+  // of its triangle i at 3 i + k.
+  alignas(64) glm::vec3 group_positions[3 * kTriageGroup];
+  alignas(64) uint8_t group_outcode[3 * kTriageGroup];
+  alignas(64) int32_t group_x[3 * kTriageGroup], group_y[3 * kTriageGroup];
+  alignas(64) float group_r[3 * kTriageGroup], group_depth[3 * kTriageGroup];
+  const VertexSlots group{group_outcode, group_x, group_y, group_r, group_depth};
+
   for (uint64_t g = first; g < last;) {
     while (g >= triangle_base_[mesh_index + 1]) ++mesh_index;
     const size_t m = mesh_index;
     const uint64_t mesh_end = std::min(last, triangle_base_[m + 1]);
     if (!f.simd) {
-      for (; g < mesh_end; ++g) process(g, m);
+      for (; g < mesh_end; ++g) {
+        uint64_t slot[3];
+        global_slots(g, m, slot);
+        process(g, m, vertices_, slot);
+      }
       continue;
     }
     // The fast path: triangles that setup would cull, find degenerate or
-    // empty are decided 64 at a time in SIMD (triage_triangles); the rest
-    // go through `process`, in order.
-    const uint32_t* indices = scene.meshes[m].indices.data();
+    // empty are decided kTriageGroup at a time in SIMD (triage_triangles);
+    // the rest go through `process`, in order.
+    const Mesh& mesh = scene.meshes[m];
+    const uint32_t* indices = mesh.indices.data();
     while (g < mesh_end) {
-      const size_t n = size_t(std::min<uint64_t>(64, mesh_end - g));
+      const size_t n = size_t(std::min<uint64_t>(kTriageGroup, mesh_end - g));
+      const uint32_t* idx = indices + 3 * (g - triangle_base_[m]);
       TriageCounts counts;
-      uint64_t rest = triage_triangles(indices + 3 * (g - triangle_base_[m]), n, vertex_base_[m], vertices_,
-                                       mesh_params_[m], counts);
+      uint64_t rest;
+      if (own_vertex_stage_[m]) {
+        // The group's corners through the vertex stage here, in order (in
+        // place when they are consecutive in the mesh: a soup).
+        uint32_t differs = 0;
+        for (uint32_t j = 0; j < uint32_t(3 * n); ++j) differs |= idx[j] ^ (idx[0] + j);
+        const glm::vec3* p = mesh.positions.data() + idx[0];
+        if (differs != 0) {
+          for (size_t j = 0; j < 3 * n; ++j) group_positions[j] = mesh.positions[idx[j]];
+          p = group_positions;
+        }
+        vertex_stage_simd(p, 3 * n, f.clip_from_world, f.planes, f.params, nullptr, group);
+        rest = triage_triangles(kGroupCorners.data(), n, 0, group, mesh_params_[m], counts);
+        for (; rest; rest &= rest - 1) {
+          const uint64_t i = uint64_t(std::countr_zero(rest));
+          const uint64_t slot[3] = {3 * i, 3 * i + 1, 3 * i + 2};
+          process(g + i, m, group, slot);
+        }
+      } else {
+        rest = triage_triangles(idx, n, vertex_base_[m], vertices_, mesh_params_[m], counts);
+        for (; rest; rest &= rest - 1) {
+          const uint64_t i = g + uint64_t(std::countr_zero(rest));
+          uint64_t slot[3];
+          global_slots(i, m, slot);
+          process(i, m, vertices_, slot);
+        }
+      }
       stats.triangles_culled += counts.culled;
       stats.triangles_degenerate += counts.degenerate;
       stats.triangles_empty += counts.empty;
-      for (; rest; rest &= rest - 1) process(g + uint64_t(std::countr_zero(rest)), m);
       g += n;
     }
   }

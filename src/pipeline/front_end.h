@@ -84,6 +84,7 @@ class FrontEnd {
   std::vector<float> snapped_r_, snapped_depth_;
   VertexSlots vertices_;
   // Per mesh.
+  std::vector<uint8_t> own_vertex_stage_;  // its vertex stage in setup_chunk, per group
   std::vector<uint64_t> vertex_base_;
   std::vector<uint64_t> triangle_base_;
   std::vector<SetupParams> mesh_params_;
