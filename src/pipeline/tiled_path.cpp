@@ -75,6 +75,10 @@ inline bool edges_reach(const BinRecord& r, int x0, int y0, int x1, int y1) {
   return true;
 }
 
+// Triangles over at most this many pixels of a tile are rasterized pixel by
+// pixel (raster_tile's raster_tiny).
+constexpr int kTinyPixels = 4;
+
 // Bits set in m (std::popcount compiles to a library call on baseline x86-64).
 inline int bit_count(uint64_t m) {
   m = m - ((m >> 1) & 0x5555555555555555ull);
@@ -393,6 +397,50 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
   // The eye-depth AOV alone (no bary, no normal), perspective camera: SIMD.
   const bool simd_eye_depth = !fb.depth.empty() && fb.bary.empty() && fb.normal.empty() && !o.ndc && !fc.ortho;
 
+  // A tiny triangle's pixels [x_lo, x_hi] x [y_lo, y_hi] of this tile, one
+  // by one. Visibility rendering of an opaque material reads only the
+  // record; anything else gets the full SetupTriangle and
+  // fragment_after_depth. The blocks' depth ranges grow to take the new
+  // depths (no longer the exact range: hierarchical Z stays conservative).
+  auto raster_tiny = [&](const FrontEndChunk& ch, const BinRecord& t, const PixelEdge* e, int x_lo, int y_lo,
+                         int x_hi, int y_hi) {
+    const MaterialBinding& mat = fc.materials[t.mesh];
+    const bool record_only = !shade && !mat.alpha_mask && !mat.transparent && (!depth_aov || simd_eye_depth) &&
+                             fb.bary.empty() && fb.normal.empty();
+    const bool writes = o.depth_write && !mat.transparent;
+    for (int y = y_lo; y <= y_hi; ++y) {
+      for (int x = x_lo; x <= x_hi; ++x) {
+        if (e[0].e00 + e[0].a * x + e[0].b * y < 0 || e[1].e00 + e[1].a * x + e[1].b * y < 0 ||
+            e[2].e00 + e[2].a * x + e[2].b * y < 0)
+          continue;
+        ++counters.fragments;
+        if (!fb.overdraw.empty()) ++fb.overdraw[size_t(y) * size_t(width_) + size_t(x)];
+        const int lx = x - tx0, ly = y - ty0;
+        const int b = (ly / kBlockSize) * kTileBlocks + lx / kBlockSize;
+        float* zslot = ts.z + size_t(b) * kBlockPixels + size_t((ly % kBlockSize) * kBlockSize + lx % kBlockSize);
+        // sample_depth and offset_x / offset_y, from the record.
+        const float dx = float(sample_fixed(x) - t.x[0]) * (1.0f / kSubpixelScale);
+        const float dy = float(sample_fixed(y) - t.y[0]) * (1.0f / kSubpixelScale);
+        const float z = std::clamp(t.depth.at(dx, dy) + t.depth_offset, 0.0f, 1.0f);
+        if (!depth_passes(func, z, *zslot)) continue;
+        if (record_only) {
+          if (o.depth_write) *zslot = z;
+          ++counters.shaded;
+          if (id_aov) ts.id[tile_index(x, y)] = t.id;
+          if (depth_aov) ts.depth[tile_index(x, y)] = 1.0f / t.inv_w.at(dx, dy);  // fragment_aovs' w
+        } else {
+          fragment_after_depth(fc, ch.triangles[t.index], x, y, z, zslot, color_at(x, y), aov_at(x, y), counters);
+        }
+        if (writes) {
+          const float v = *zslot;  // (as block_depth_range: NaN widens the range to everything)
+          ts.zmin[b] = v == v ? std::min(ts.zmin[b], v) : -INFINITY;
+          ts.zmax[b] = v == v ? std::max(ts.zmax[b], v) : INFINITY;
+          ts.range_dirty = true;
+        }
+      }
+    }
+  };
+
   for (const FrontEndChunk& ch : chunks) {
     const BinRecord* it = ch.bin_items.data() + ch.bin_start[size_t(tile)];
     const BinRecord* end = ch.bin_items.data() + ch.bin_start[size_t(tile) + 1];
@@ -407,6 +455,17 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
       const int bx_hi = (std::min<int>(box.max_x, tx0 + tw - 1) - tx0) / kBlockSize;
       const int by_lo = (std::max<int>(box.min_y, ty0) - ty0) / kBlockSize;
       const int by_hi = (std::min<int>(box.max_y, ty0 + th - 1) - ty0) / kBlockSize;
+
+      // A triangle over at most kTinyPixels pixels of the tile (most of a
+      // sub-pixel soup, many of a detailed model) goes pixel by pixel: the
+      // edge test, the depth test and fragment_after_depth, the reference
+      // path's own steps, without a block kernel over 64 pixels.
+      const int px_lo = std::max<int>(box.min_x, tx0), px_hi = std::min<int>(box.max_x, tx0 + tw - 1);
+      const int py_lo = std::max<int>(box.min_y, ty0), py_hi = std::min<int>(box.max_y, ty0 + th - 1);
+      if ((px_hi - px_lo + 1) * (py_hi - py_lo + 1) <= kTinyPixels && !shade) {
+        raster_tiny(ch, t, e, px_lo, py_lo, px_hi, py_hi);
+        continue;
+      }
 
       // Whole-tile depth test for a triangle over several blocks: its depth
       // range over the tile against the tile's stored range. Hidden and

@@ -763,6 +763,48 @@ TEST_P(FastPathSoup, MatchesReferenceInBothDepthModes) {
 INSTANTIATE_TEST_SUITE_P(Soups, FastPathSoup, ::testing::ValuesIn(kSoups),
                          [](const ::testing::TestParamInfo<SoupCase>& p) { return std::string(p.param.name); });
 
+// Visibility rendering (Shading::kNone) of sub-pixel and small soups, the
+// peer benchmark's case: tiny triangles go pixel by pixel there, and a mesh
+// with as many indices as positions runs its vertex stage group by group
+// in setup, in place when its corners are consecutive (as generated),
+// gathered when they are permuted. The same soup with one unused vertex
+// more takes the frame-wide vertex stage.
+TEST(FastPathVisibility, SoupsWithDepthAndIds) {
+  Mesh consecutive = test::make_soup(SoupKind::kTiny, 12000, 231);
+  const Mesh small = test::make_soup(SoupKind::kSmall, 300, 232);
+  for (const uint32_t i : small.indices) {
+    consecutive.indices.push_back(uint32_t(consecutive.positions.size()));
+    consecutive.positions.push_back(small.positions[i]);
+    consecutive.colors.push_back(small.colors[i]);
+    consecutive.uvs.push_back(small.uvs[i]);
+  }
+  Mesh permuted = consecutive;
+  for (size_t t = 1; t < permuted.indices.size() / 3; t += 2) std::swap(permuted.indices[3 * t + 1], permuted.indices[3 * t + 2]);
+  Mesh global = consecutive;
+  global.positions.push_back(glm::vec3(0.0f));
+  global.colors.push_back(glm::vec4(1.0f));
+  global.uvs.push_back(glm::vec2(0.0f));
+  const std::pair<const char*, const Mesh*> meshes[] = {{"consecutive", &consecutive}, {"permuted", &permuted}, {"global", &global}};
+  for (const auto& [name, mesh] : meshes) {
+    const Scene scene = scene_of(*mesh);
+    for (const uint32_t aovs : {uint32_t(kAovDepth | kAovId), uint32_t(kAovDepth), uint32_t(kAovId), uint32_t(kAovNone)}) {
+      for (const int msaa : {1, 4}) {
+        if (msaa == 4 && aovs != (kAovDepth | kAovId)) continue;
+        RenderOptions o = sized(999, 601, aovs);
+        o.shading = Shading::kNone;
+        o.cull = aovs == kAovId ? CullMode::kBack : CullMode::kNone;
+        o.msaa = msaa;
+        const std::string label = std::string(name) + " aovs " + std::to_string(aovs) + " msaa " + std::to_string(msaa);
+        const Reference ref = check_fast_path(scene, test::soup_camera(), o, label);
+        ASSERT_TRUE(ref.ok);
+        EXPECT_GT(ref.stats.triangles_rasterized, 500u) << label;
+        EXPECT_GT(ref.stats.triangles_empty, 1000u) << label;
+        EXPECT_GT(ref.stats.fragments_shaded, 1000u) << label;
+      }
+    }
+  }
+}
+
 // One full-size frame (1280x720: 20 x 11.25 tiles), enough triangles for
 // several setup chunks.
 TEST(FastPathFullFrame, Mixed1280x720) {
