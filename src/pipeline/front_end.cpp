@@ -136,6 +136,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
 
   chunk.triangles.clear();
   chunk.transparent.clear();
+  chunk.records.clear();
   chunk.stats = RenderStats{};
   RenderStats& stats = chunk.stats;
   stats.triangles_in = last - first;
@@ -173,7 +174,10 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
     SnappedVertex s[3];
     if (inside) {
       for (int k = 0; k < 3; ++k) s[k] = vs.snapped(slot[k]);
-      const SetupResult sr = setup_geometry(s, sp, geo, swapped);
+      // (On the fast path a triangle with no outcode bit at all was decided
+      // kept by the triage: setup_geometry only fills geo.)
+      const bool triaged = f.simd && (oc[0] | oc[1] | oc[2]) == 0;
+      const SetupResult sr = setup_geometry(s, sp, geo, swapped, triaged);
       if (sr == SetupResult::kCulled) {
         ++stats.triangles_culled;
         return;
@@ -258,6 +262,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
       st.id = id;
       st.mesh = uint32_t(m);
       st.flat_color = flat_color;
+      if (f.simd && &out == &chunk.triangles) chunk.records.push_back(bin_record(st, uint32_t(out.size() - 1)));
       return;
     }
 
@@ -286,6 +291,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
       st.mesh = uint32_t(m);
       st.flat_color = flat_color;
       out.push_back(st);
+      if (f.simd && &out == &chunk.triangles) chunk.records.push_back(bin_record(st, uint32_t(out.size() - 1)));
     }
   };
 

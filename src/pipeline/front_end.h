@@ -36,6 +36,18 @@ struct BinRecord {
 };
 static_assert(sizeof(BinRecord) == 64);
 
+inline BinRecord bin_record(const SetupTriangle& t, uint32_t index) {
+  BinRecord r;
+  for (int v = 0; v < 3; ++v) r.x[v] = t.x[v], r.y[v] = t.y[v];
+  r.depth = t.depth;
+  r.depth_offset = t.depth_offset;
+  r.inv_w = t.inv_w;
+  r.id = t.id;
+  r.mesh = t.mesh;
+  r.index = index;
+  return r;
+}
+
 // (On its own cache lines: threads fill neighbouring chunks, and the
 // vectors' end pointers and the counters are written per triangle.)
 struct alignas(64) FrontEndChunk {
@@ -49,7 +61,9 @@ struct alignas(64) FrontEndChunk {
   // records of the triangles whose bounding box touches tile b, in order.
   std::vector<uint32_t> bin_start;
   std::vector<BinRecord> bin_items;
-  std::vector<BinRecord> records;  // one per triangle, in order (binning's input)
+  // One per triangle of `triangles`, in order (binning's input), made by
+  // the fast path's front end as it sets each triangle up.
+  std::vector<BinRecord> records;
 };
 
 // Per-frame inputs of the front end.

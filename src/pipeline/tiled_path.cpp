@@ -245,22 +245,9 @@ void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, i
     for (int c = k; c < n; c += threads) {
       FrontEndChunk& ch = chunks[size_t(c)];
       ch.bin_start.assign(tiles + 1, 0);
-      // Count, prefix-sum, fill: each bin lists its triangles in order.
-      // One pass over the set-up triangles makes the records and counts
-      // them per tile; the fill then reads only the records.
-      ch.records.resize(ch.triangles.size());
-      for (uint32_t i = 0; i < uint32_t(ch.triangles.size()); ++i) {
-        const SetupTriangle& t = ch.triangles[i];
-        BinRecord& r = ch.records[i];
-        for (int v = 0; v < 3; ++v) r.x[v] = t.x[v], r.y[v] = t.y[v];
-        r.depth = t.depth;
-        r.inv_w = t.inv_w;
-        r.depth_offset = t.depth_offset;
-        r.id = t.id;
-        r.mesh = t.mesh;
-        r.index = i;
-        for_each_touched_tile(r, [&](size_t b) { ++ch.bin_start[b + 1]; });
-      }
+      // Count, prefix-sum, fill: each bin lists its triangles in order,
+      // from the records the front end made.
+      for (const BinRecord& r : ch.records) for_each_touched_tile(r, [&](size_t b) { ++ch.bin_start[b + 1]; });
       for (size_t b = 0; b < tiles; ++b) ch.bin_start[b + 1] += ch.bin_start[b];
       ch.bin_items.resize(ch.bin_start[tiles]);
       // Fill from a running cursor per tile (bin_start shifted by one).

@@ -79,7 +79,7 @@ SnappedVertex snap_vertex(const glm::vec4& clip, const SetupParams& p) {
 }
 
 SetupResult setup_geometry(const SnappedVertex s_in[3], const SetupParams& params, TriangleGeometry& out,
-                           bool& swapped) {
+                           bool& swapped, bool known_kept) {
   if (!s_in[0].valid || !s_in[1].valid || !s_in[2].valid) return SetupResult::kDegenerate;
   int64_t area2 = int64_t(s_in[1].x - s_in[0].x) * (s_in[2].y - s_in[0].y) -
                   int64_t(s_in[2].x - s_in[0].x) * (s_in[1].y - s_in[0].y);
@@ -87,7 +87,7 @@ SetupResult setup_geometry(const SnappedVertex s_in[3], const SetupParams& param
   // Counter-clockwise in NDC (y up) is clockwise in window space (y down),
   // i.e. area2 < 0: that is a front face.
   const bool back = area2 > 0;
-  if ((params.cull == CullMode::kBack && back) || (params.cull == CullMode::kFront && !back))
+  if (!known_kept && ((params.cull == CullMode::kBack && back) || (params.cull == CullMode::kFront && !back)))
     return SetupResult::kCulled;
   swapped = area2 < 0;  // orient clockwise on screen, keeping vertex 0 first
   const SnappedVertex& a = s_in[0];
@@ -106,7 +106,7 @@ SetupResult setup_geometry(const SnappedVertex s_in[3], const SetupParams& param
   // rasterizers' own edge test (E + bias >= 0 at each centre, top-left
   // rule), so such a triangle costs no planes, bin or raster work. Most of
   // a sub-pixel soup ends here.
-  if (lo == kSubpixelHalf && hi == kSubpixelHalf && x_hi - x_lo <= 1 && y_hi - y_lo <= 1) {
+  if (!known_kept && lo == kSubpixelHalf && hi == kSubpixelHalf && x_hi - x_lo <= 1 && y_hi - y_lo <= 1) {
     const Edge e[3] = {Edge{a.x, a.y, int64_t(b.x) - a.x, int64_t(b.y) - a.y},
                        Edge{b.x, b.y, int64_t(c.x) - b.x, int64_t(c.y) - b.y},
                        Edge{c.x, c.y, int64_t(a.x) - c.x, int64_t(a.y) - c.y}};

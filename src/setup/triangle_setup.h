@@ -120,9 +120,12 @@ SnappedVertex snap_vertex(const glm::vec4& clip, const SetupParams& params);
 
 // Orientation, culling and bounding box of the triangle s[0..2] into `out`
 // (x, y, area2, bbox, back_facing). `swapped`: vertices 1 and 2 were
-// exchanged to make the triangle clockwise on screen.
+// exchanged to make the triangle clockwise on screen. `known_kept`: the
+// caller has already found it kept (the fast path's SIMD triage decides
+// exactly this function's outcome), so the culling and empty tests are
+// skipped and only `out` is filled.
 SetupResult setup_geometry(const SnappedVertex s[3], const SetupParams& params, TriangleGeometry& out,
-                           bool& swapped);
+                           bool& swapped, bool known_kept = false);
 
 // The planes of depth (with polygon offset), 1/w and the varyings of
 // params.varying_mask, for a triangle setup_geometry kept. `s` and `v` are
