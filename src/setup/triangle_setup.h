@@ -59,13 +59,15 @@ struct SetupTriangle : TriangleGeometry {
   Plane depth;        // window depth, before polygon offset
   float depth_offset; // added to depth per sample, then clamped to [0, 1]
   Plane inv_w;        // 1 / w_clip
-  Plane var[kNumVaryings];  // varying / w (perspective) or varying (affine)
   glm::vec4 flat_color;     // Shading::kFlat only: linear RGBA
   // The four colour varyings are equal at the three corners (a material
   // colour, a one-colour mesh): their planes are (c, 0, 0) and every path
   // reads c as it is, without the perspective divide, so a constant colour
   // stays exactly constant (and costs no interpolation).
   bool constant_color = false;
+  // Last: a frame sets up only the slots it needs, and the fields above
+  // fill the first two cache lines, all that visibility rendering writes.
+  Plane var[kNumVaryings];  // varying / w (perspective) or varying (affine)
 };
 
 struct SetupParams {
