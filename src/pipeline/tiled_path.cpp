@@ -385,16 +385,22 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
   const bool simd_eye_depth = !fb.depth.empty() && fb.bary.empty() && fb.normal.empty() && !o.ndc && !fc.ortho;
 
   // A tiny triangle's pixels [x_lo, x_hi] x [y_lo, y_hi] of this tile, one
-  // by one. Visibility rendering of an opaque material reads only the
-  // record; anything else gets the full SetupTriangle and
-  // fragment_after_depth. The blocks' depth ranges grow to take the new
-  // depths (no longer the exact range: hierarchical Z stays conservative).
+  // by one: visibility rendering of an opaque material from the record
+  // alone; the batch shader's materials with their passing pixels shaded
+  // as one batch (shade_batch, as the blocks' sparse case); anything else
+  // through fragment_after_depth. The blocks' depth ranges grow to take
+  // the new depths (no longer the exact range: hierarchical Z stays
+  // conservative).
   auto raster_tiny = [&](const FrontEndChunk& ch, const BinRecord& t, const PixelEdge* e, int x_lo, int y_lo,
                          int x_hi, int y_hi) {
     const MaterialBinding& mat = fc.materials[t.mesh];
-    const bool record_only = !shade && !mat.alpha_mask && !mat.transparent && (!depth_aov || simd_eye_depth) &&
-                             fb.bary.empty() && fb.normal.empty();
+    const bool opaque = !mat.alpha_mask && !mat.transparent;
+    const bool record_only = !shade && opaque && (!depth_aov || simd_eye_depth) && fb.bary.empty() && fb.normal.empty();
+    const bool batch = shade && opaque && can_shade_batch(o.shading) && !mat.base_color;
     const bool writes = o.depth_write && !mat.transparent;
+    const SetupTriangle& full = ch.triangles[t.index];  // (a reference: read only when used)
+    int n = 0;  // batch: passing pixels so far
+    int px[kTinyPixels], py[kTinyPixels];
     for (int y = y_lo; y <= y_hi; ++y) {
       for (int x = x_lo; x <= x_hi; ++x) {
         if (e[0].e00 + e[0].a * x + e[0].b * y < 0 || e[1].e00 + e[1].a * x + e[1].b * y < 0 ||
@@ -410,13 +416,19 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
         const float dy = float(sample_fixed(y) - t.y[0]) * (1.0f / kSubpixelScale);
         const float z = std::clamp(t.depth.at(dx, dy) + t.depth_offset, 0.0f, 1.0f);
         if (!depth_passes(func, z, *zslot)) continue;
-        if (record_only) {
+        if (record_only || batch) {
           if (o.depth_write) *zslot = z;
           ++counters.shaded;
           if (id_aov) ts.id[tile_index(x, y)] = t.id;
-          if (depth_aov) ts.depth[tile_index(x, y)] = 1.0f / t.inv_w.at(dx, dy);  // fragment_aovs' w
+          if (record_only) {
+            if (depth_aov) ts.depth[tile_index(x, y)] = 1.0f / t.inv_w.at(dx, dy);  // fragment_aovs' w
+          } else {
+            fragment_aovs(fc, full, x, y, depth_at(x, y));
+            ts.dx[n] = dx, ts.dy[n] = dy, px[n] = x, py[n] = y;
+            ++n;
+          }
         } else {
-          fragment_after_depth(fc, ch.triangles[t.index], x, y, z, zslot, color_at(x, y), aov_at(x, y), counters);
+          fragment_after_depth(fc, full, x, y, z, zslot, color_at(x, y), aov_at(x, y), counters);
         }
         if (writes) {
           const float v = *zslot;  // (as block_depth_range: NaN widens the range to everything)
@@ -426,6 +438,14 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
         }
       }
     }
+    if (n == 0) return;
+    ShadeBatch sb;
+    sb.tri = &full;
+    sb.mode = o.shading;
+    sb.perspective = fc.perspective;
+    sb.lighting = &fc.lighting;
+    shade_batch(sb, ts.dx, ts.dy, n, ts.rgba);
+    for (int i = 0; i < n; ++i) std::memcpy(color_at(px[i], py[i]), &ts.rgba[i], 4);
   };
 
   for (const FrontEndChunk& ch : chunks) {
@@ -449,7 +469,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
       // path's own steps, without a block kernel over 64 pixels.
       const int px_lo = std::max<int>(box.min_x, tx0), px_hi = std::min<int>(box.max_x, tx0 + tw - 1);
       const int py_lo = std::max<int>(box.min_y, ty0), py_hi = std::min<int>(box.max_y, ty0 + th - 1);
-      if ((px_hi - px_lo + 1) * (py_hi - py_lo + 1) <= kTinyPixels && !shade) {
+      if ((px_hi - px_lo + 1) * (py_hi - py_lo + 1) <= kTinyPixels) {
         raster_tiny(ch, t, e, px_lo, py_lo, px_hi, py_hi);
         continue;
       }
