@@ -57,7 +57,12 @@ Result<void> validate(const RenderOptions& o, const Camera& camera) {
   return {};
 }
 
-Result<void> validate(const Scene& scene) {
+namespace {
+
+// validate(scene), the index ranges checked on `threads` threads of `pool`
+// when it is given (Renderer::render: a large mesh's indices are read from
+// memory every frame, faster on every core).
+Result<void> validate_scene(const Scene& scene, detail::ThreadPool* pool, int threads) {
   for (size_t m = 0; m < scene.meshes.size(); ++m) {
     const Mesh& mesh = scene.meshes[m];
     // Built only for a message: validation allocates nothing for a good scene.
@@ -85,15 +90,43 @@ Result<void> validate(const Scene& scene) {
         return make_error(name() + ": material texture " + std::to_string(ref->texture) +
                           " does not exist (" + std::to_string(scene.textures.size()) + " textures)");
     }
-    for (size_t i = 0; i < mesh.indices.size(); ++i) {
-      if (mesh.indices[i] >= n)
-        return make_error(name() + ": index " + std::to_string(mesh.indices[i]) + " of triangle " +
-                          std::to_string(i / 3) + " is out of range (" + std::to_string(n) +
-                          " vertices)");
+    // The largest index first (a loop the compiler vectorizes: this runs
+    // every frame), the first one out of range only for the message.
+    uint32_t largest = 0;
+    const size_t count = mesh.indices.size();
+    if (pool && threads > 1 && count >= (size_t(1) << 20)) {
+      struct alignas(64) Largest {
+        uint32_t value = 0;
+      };
+      constexpr int kParts = 64;
+      Largest part[kParts];
+      const int parts = std::min(threads, kParts);
+      pool->run(parts, [&](int k) {
+        const uint32_t* idx = mesh.indices.data();
+        uint32_t mx = 0;
+        for (size_t i = count * size_t(k) / size_t(parts); i < count * size_t(k + 1) / size_t(parts); ++i)
+          mx = std::max(mx, idx[i]);
+        part[k].value = mx;
+      });
+      for (int k = 0; k < parts; ++k) largest = std::max(largest, part[k].value);
+    } else {
+      for (const uint32_t i : mesh.indices) largest = std::max(largest, i);
+    }
+    if (!mesh.indices.empty() && largest >= n) {
+      for (size_t i = 0; i < mesh.indices.size(); ++i) {
+        if (mesh.indices[i] >= n)
+          return make_error(name() + ": index " + std::to_string(mesh.indices[i]) + " of triangle " +
+                            std::to_string(i / 3) + " is out of range (" + std::to_string(n) +
+                            " vertices)");
+      }
     }
   }
   return {};
 }
+
+}  // namespace
+
+Result<void> validate(const Scene& scene) { return validate_scene(scene, nullptr, 1); }
 
 namespace {
 
@@ -171,9 +204,12 @@ void write_depth_view(Framebuffer& fb) {
 Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
                                      const RenderOptions& options, Framebuffer& fb) {
   if (auto v = validate(options, camera); !v) return v.error();
-  if (auto v = validate(scene); !v) return v.error();
-
   Impl& im = *impl_;
+  int threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::max(1, threads);
+  im.pool.ensure(threads);
+  if (auto v = validate_scene(scene, &im.pool, threads); !v) return v.error();
+
   RenderStats stats;
   const bool reversed_proj = !options.ndc && options.depth_mode == DepthMode::kReversed;
   const bool ndc_reversed = options.ndc && options.depth_mode == DepthMode::kReversed;
@@ -242,10 +278,6 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   fc.perspective = options.interpolation == Interpolation::kPerspective;
   fc.varying_mask =
       needed_varyings(options, fc.ortho, any_textures, any_normal_maps, any_alpha_mask);
-
-  int threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::max(1, threads);
-  im.pool.ensure(threads);
 
   FrontEndFrame fe;
   fe.scene = &scene;
