@@ -61,6 +61,7 @@ struct alignas(64) FrontEndChunk {
   // records of the triangles whose bounding box touches tile b, in order.
   std::vector<uint32_t> bin_start;
   std::vector<BinRecord> bin_items;
+  std::vector<uint32_t> record_tile;  // binning's: the one tile of records[i], if one
   // One per triangle of `triangles`, in order (binning's input), made by
   // the fast path's front end as it sets each triangle up.
   std::vector<BinRecord> records;

@@ -75,6 +75,9 @@ inline bool edges_reach(const BinRecord& r, int x0, int y0, int x1, int y1) {
   return true;
 }
 
+// FrontEndChunk::record_tile of a triangle over more than one tile.
+constexpr uint32_t kSeveralTiles = ~0u;
+
 // Triangles over at most this many pixels of a tile are rasterized pixel by
 // pixel (raster_tile's raster_tiny).
 constexpr int kTinyPixels = 4;
@@ -246,15 +249,33 @@ void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, i
       FrontEndChunk& ch = chunks[size_t(c)];
       ch.bin_start.assign(tiles + 1, 0);
       // Count, prefix-sum, fill: each bin lists its triangles in order,
-      // from the records the front end made.
-      for (const BinRecord& r : ch.records) for_each_touched_tile(r, [&](size_t b) { ++ch.bin_start[b + 1]; });
+      // from the records the front end made. The count notes the tile of a
+      // triangle inside one (most of them), for the fill.
+      ch.record_tile.resize(ch.records.size());
+      for (size_t i = 0; i < ch.records.size(); ++i) {
+        const BinRecord& r = ch.records[i];
+        const SampleBox box = box_of(r);
+        const int tx = box.min_x / kTileSize, ty = box.min_y / kTileSize;
+        if (tx == box.max_x / kTileSize && ty == box.max_y / kTileSize) {
+          const uint32_t b = uint32_t(ty * tiles_x_ + tx);
+          ch.record_tile[i] = b;
+          ++ch.bin_start[b + 1];
+        } else {
+          ch.record_tile[i] = kSeveralTiles;
+          for_each_touched_tile(r, [&](size_t b) { ++ch.bin_start[b + 1]; });
+        }
+      }
       for (size_t b = 0; b < tiles; ++b) ch.bin_start[b + 1] += ch.bin_start[b];
       ch.bin_items.resize(ch.bin_start[tiles]);
       // Fill from a running cursor per tile (bin_start shifted by one).
       for (size_t b = tiles; b > 0; --b) ch.bin_start[b] = ch.bin_start[b - 1];
       ch.bin_start[0] = 0;
-      for (const BinRecord& r : ch.records) {
-        for_each_touched_tile(r, [&](size_t b) { ch.bin_items[ch.bin_start[b + 1]++] = r; });
+      for (size_t i = 0; i < ch.records.size(); ++i) {
+        const BinRecord& r = ch.records[i];
+        if (ch.record_tile[i] != kSeveralTiles)
+          ch.bin_items[ch.bin_start[ch.record_tile[i] + 1]++] = r;
+        else
+          for_each_touched_tile(r, [&](size_t b) { ch.bin_items[ch.bin_start[b + 1]++] = r; });
       }
     }
   });
