@@ -34,7 +34,9 @@ namespace catmull::detail {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-uint64_t TriageTriangles(const TriageJob& job) {
+// Triangles [begin, end) of the job in double lanes, exact for every
+// snapped coordinate; bits of the result as TriageTriangles'.
+uint64_t TriageDouble(const TriageJob& job, bool consecutive, uint32_t i0, size_t begin, size_t end) {
   const hn::ScalableTag<double> dd;
   const hn::Rebind<int32_t, decltype(dd)> di;
   constexpr size_t kMax = HWY_MAX_BYTES / sizeof(double);
@@ -44,18 +46,11 @@ uint64_t TriageTriangles(const TriageJob& job) {
 
   const VertexSlots& vs = job.vertices;
   const auto izero = hn::Zero(di);
-  // A soup's corners are consecutive (indices[j] == indices[0] + j): then
-  // the x and y of a group's corners are three vector loads each.
-  // (An OR of differences, which the compiler vectorizes.)
-  const uint32_t i0 = job.n > 0 ? job.indices[0] : 0;
-  uint32_t differs = 0;
-  for (uint32_t j = 0; j < uint32_t(3 * job.n); ++j) differs |= job.indices[j] ^ (i0 + j);
-  const bool consecutive = job.n > 0 && differs == 0;
 
   alignas(64) int32_t vx[3][kMax], vy[3][kMax], flag[kMax];
   uint64_t scalar = 0;
-  for (size_t first = 0; first < job.n; first += lanes) {
-    const size_t count = std::min(lanes, job.n - first);
+  for (size_t first = begin; first < end; first += lanes) {
+    const size_t count = std::min(lanes, end - first);
     hn::Vec<decltype(di)> x0, x1, x2, y0, y1, y2;
     if (consecutive && count == lanes) {
       const uint64_t v = job.vertex_base + i0 + 3 * first;
@@ -163,6 +158,156 @@ uint64_t TriageTriangles(const TriageJob& job) {
     job.counts->culled += uint64_t(__builtin_popcountll(mask_bits(dd, is_culled) & live));
     job.counts->empty += uint64_t(__builtin_popcountll(mask_bits(dd, is_empty) & live));
     scalar |= (~mask_bits(dd, decided) & live) << first;
+  }
+  return scalar;
+}
+
+uint64_t TriageTriangles(const TriageJob& job) {
+  const hn::ScalableTag<int32_t> di;
+  constexpr size_t kMax = HWY_MAX_BYTES / sizeof(int32_t);
+  const size_t lanes = hn::Lanes(di);
+  const SetupParams& p = *job.params;
+  const bool single_sample = p.sample_lo == kSubpixelHalf && p.sample_hi == kSubpixelHalf;
+  const VertexSlots& vs = job.vertices;
+  const auto izero = hn::Zero(di);
+
+  // A soup's corners are consecutive (indices[j] == indices[0] + j): then
+  // the x and y of a group's corners are three vector loads each.
+  // (An OR of differences, which the compiler vectorizes.)
+  const uint32_t i0 = job.n > 0 ? job.indices[0] : 0;
+  uint32_t differs = 0;
+  for (uint32_t j = 0; j < uint32_t(3 * job.n); ++j) differs |= job.indices[j] ^ (i0 + j);
+  const bool consecutive = job.n > 0 && differs == 0;
+
+  // Groups of int32 lanes, twice as many as TriageDouble's: exact in int32
+  // when every corner lies within 2^13 (32 pixels) of corner 0 (the doubled
+  // area is then below 2^27, and the centre test's terms below 2^29, see
+  // there); a group with a larger triangle goes to TriageDouble.
+  constexpr int32_t kSmall = int32_t{1} << 13;
+  alignas(64) int32_t vx[3][kMax], vy[3][kMax], flag[kMax];
+  uint64_t scalar = 0;
+  for (size_t first = 0; first < job.n; first += lanes) {
+    const size_t count = std::min(lanes, job.n - first);
+    hn::Vec<decltype(di)> x0, x1, x2, y0, y1, y2;
+    if (consecutive && count == lanes) {
+      const uint64_t v = job.vertex_base + i0 + 3 * first;
+      hn::LoadInterleaved3(di, vs.x + v, x0, x1, x2);
+      hn::LoadInterleaved3(di, vs.y + v, y0, y1, y2);
+      const uint8_t* oc = vs.outcode + v;
+      for (size_t i = 0; i < lanes; ++i) flag[i] = oc[3 * i] | oc[3 * i + 1] | oc[3 * i + 2];
+    } else {
+      for (size_t i = 0; i < lanes; ++i) {
+        if (i >= count) {
+          for (int k = 0; k < 3; ++k) vx[k][i] = vy[k][i] = 0;
+          flag[i] = 1;  // past the end: handled by nobody (masked off below)
+          continue;
+        }
+        const uint32_t* idx = job.indices + 3 * (first + i);
+        uint32_t any = 0;
+        for (int k = 0; k < 3; ++k) {
+          const uint64_t g = job.vertex_base + idx[k];
+          any |= vs.outcode[g];
+          vx[k][i] = vs.x[g];
+          vy[k][i] = vs.y[g];
+        }
+        flag[i] = int32_t(any);
+      }
+      x0 = hn::Load(di, vx[0]), x1 = hn::Load(di, vx[1]), x2 = hn::Load(di, vx[2]);
+      y0 = hn::Load(di, vy[0]), y1 = hn::Load(di, vy[1]), y2 = hn::Load(di, vy[2]);
+    }
+    // A corner outside, not finite or not snapped: the scalar front end
+    // (its x and y are unspecified: zeroed, to keep the arithmetic in range).
+    const auto flagged = hn::Ne(hn::Load(di, flag), izero);
+    x0 = hn::IfThenZeroElse(flagged, x0), x1 = hn::IfThenZeroElse(flagged, x1), x2 = hn::IfThenZeroElse(flagged, x2);
+    y0 = hn::IfThenZeroElse(flagged, y0), y1 = hn::IfThenZeroElse(flagged, y1), y2 = hn::IfThenZeroElse(flagged, y2);
+    // (Snapped coordinates lie within 2^25 of each other: these differences
+    // do not overflow.)
+    const auto ex1 = hn::Sub(x1, x0), ex2 = hn::Sub(x2, x0), ey1 = hn::Sub(y1, y0), ey2 = hn::Sub(y2, y0);
+    const auto lim = hn::Set(di, kSmall);
+    const auto small = hn::And(hn::And(hn::Lt(hn::Abs(ex1), lim), hn::Lt(hn::Abs(ex2), lim)),
+                               hn::And(hn::Lt(hn::Abs(ey1), lim), hn::Lt(hn::Abs(ey2), lim)));
+    if (!hn::AllTrue(di, hn::Or(small, flagged))) {
+      scalar |= TriageDouble(job, consecutive, i0, first, first + count);
+      continue;
+    }
+    // setup_geometry: area2 = (x1 - x0)(y2 - y0) - (x2 - x0)(y1 - y0).
+    const auto area2 = hn::Sub(hn::Mul(ex1, ey2), hn::Mul(ex2, ey1));
+    const auto degenerate = hn::Eq(area2, izero);
+    const auto back = hn::Gt(area2, izero);
+    const auto culled = p.cull == CullMode::kBack    ? back
+                        : p.cull == CullMode::kFront ? hn::Lt(area2, izero)
+                                                     : hn::FirstN(di, 0);
+    // Clockwise on screen: (a, b, c) = (0, 1, 2), or (0, 2, 1) when area2 < 0.
+    const auto swap = hn::Lt(area2, izero);
+    const auto bx = hn::IfThenElse(swap, x2, x1), by = hn::IfThenElse(swap, y2, y1);
+    const auto cx = hn::IfThenElse(swap, x1, x2), cy = hn::IfThenElse(swap, y1, y2);
+    // Bounding box of the samples it may cover (floor and ceiling by shifts).
+    const auto lo = hn::Set(di, p.sample_lo), hi = hn::Set(di, p.sample_hi);
+    const auto min_x = hn::Min(x0, hn::Min(x1, x2)), max_x = hn::Max(x0, hn::Max(x1, x2));
+    const auto min_y = hn::Min(y0, hn::Min(y1, y2)), max_y = hn::Max(y0, hn::Max(y1, y2));
+    const auto x_lo = hn::Max(izero, hn::Neg(hn::ShiftRight<kSubpixelBits>(hn::Sub(hi, min_x))));
+    const auto x_hi = hn::Min(hn::Set(di, p.width - 1), hn::ShiftRight<kSubpixelBits>(hn::Sub(max_x, lo)));
+    const auto y_lo = hn::Max(izero, hn::Neg(hn::ShiftRight<kSubpixelBits>(hn::Sub(hi, min_y))));
+    const auto y_hi = hn::Min(hn::Set(di, p.height - 1), hn::ShiftRight<kSubpixelBits>(hn::Sub(max_y, lo)));
+    auto empty = hn::Or(hn::Gt(x_lo, x_hi), hn::Gt(y_lo, y_hi));
+    if (single_sample) {
+      // At most 2x2 centres: empty unless one is covered (the rasterizers'
+      // E + bias >= 0 on each edge a->b, b->c, c->a), with coordinates
+      // relative to the box's first centre. A small triangle's box reaches
+      // within 2^14 of each of its corners (even clamped to the image, the
+      // box keeps a corner on each side of it), so the relative coordinates
+      // and differences are below 2^14 and each product below 2^28.
+      const auto one = hn::Set(di, 1);
+      const auto tiny = hn::AndNot(empty, hn::And(hn::Not(hn::Gt(hn::Sub(x_hi, x_lo), one)),
+                                                  hn::Not(hn::Gt(hn::Sub(y_hi, y_lo), one))));
+      // The first centre, and the corners relative to it (zero where not tiny).
+      const auto px0 = hn::Add(hn::ShiftLeft<kSubpixelBits>(x_lo), hn::Set(di, kSubpixelHalf));
+      const auto py0 = hn::Add(hn::ShiftLeft<kSubpixelBits>(y_lo), hn::Set(di, kSubpixelHalf));
+      auto rel = [&](auto v, auto c) { return hn::IfThenElseZero(tiny, hn::Sub(v, c)); };
+      const auto ax = rel(x0, px0), ay = rel(y0, py0), bxr = rel(bx, px0), byr = rel(by, py0);
+      const auto cxr = rel(cx, px0), cyr = rel(cy, py0);
+      struct E {
+        hn::Vec<decltype(di)> e00, step_x, step_y;  // E at the first centre (bias in), per pixel in x and y
+      };
+      auto edge = [&](auto xa, auto ya, auto xb, auto yb) {
+        const auto dx = hn::Sub(xb, xa), dy = hn::Sub(yb, ya);
+        // Top-left: dy < 0, or dy == 0 and dx > 0; else bias -1.
+        const auto tl = hn::Or(hn::Lt(dy, izero), hn::And(hn::Eq(dy, izero), hn::Gt(dx, izero)));
+        // E = dx (py - ya) - dy (px - xa) at the first centre: (px, py) = (0, 0).
+        const auto e = hn::Sub(hn::Mul(dy, xa), hn::Mul(dx, ya));
+        return E{hn::Add(e, hn::IfThenZeroElse(tl, hn::Set(di, -1))), hn::Neg(hn::ShiftLeft<kSubpixelBits>(dy)),
+                 hn::ShiftLeft<kSubpixelBits>(dx)};
+      };
+      const E e[3] = {edge(ax, ay, bxr, byr), edge(bxr, byr, cxr, cyr), edge(cxr, cyr, ax, ay)};
+      auto covered = hn::FirstN(di, 0);
+      const auto minus_one = hn::Set(di, -1);
+      for (int j = 0; j < 2; ++j) {
+        for (int i = 0; i < 2; ++i) {
+          const auto in_box = hn::And(hn::Not(hn::Gt(hn::Add(x_lo, hn::Set(di, i)), x_hi)),
+                                      hn::Not(hn::Gt(hn::Add(y_lo, hn::Set(di, j)), y_hi)));
+          auto in = in_box;
+          for (const E& k : e) {
+            auto v = k.e00;
+            if (i) v = hn::Add(v, k.step_x);
+            if (j) v = hn::Add(v, k.step_y);
+            in = hn::And(in, hn::Gt(v, minus_one));  // v >= 0
+          }
+          covered = hn::Or(covered, in);
+        }
+      }
+      empty = hn::Or(empty, hn::AndNot(covered, tiny));
+    }
+    // The outcome setup_geometry would give, in its order: degenerate, culled, empty, kept.
+    const auto valid = hn::Not(flagged);
+    const auto is_degenerate = hn::And(valid, degenerate);
+    const auto is_culled = hn::AndNot(degenerate, hn::And(valid, culled));
+    const auto is_empty = hn::AndNot(degenerate, hn::AndNot(culled, hn::And(valid, empty)));
+    const auto decided = hn::Or(is_degenerate, hn::Or(is_culled, is_empty));
+    const uint64_t live = count >= 64 ? ~uint64_t{0} : (uint64_t{1} << count) - 1;
+    job.counts->degenerate += uint64_t(__builtin_popcountll(mask_bits(di, is_degenerate) & live));
+    job.counts->culled += uint64_t(__builtin_popcountll(mask_bits(di, is_culled) & live));
+    job.counts->empty += uint64_t(__builtin_popcountll(mask_bits(di, is_empty) & live));
+    scalar |= (~mask_bits(di, decided) & live) << first;
   }
   return scalar;
 }
