@@ -37,12 +37,64 @@ namespace catmull::detail {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-void VertexStage(const VertexJob& job) {
-  const hn::ScalableTag<double> dd;
-  const hn::Rebind<float, decltype(dd)> df;
-  const hn::Rebind<int32_t, decltype(dd)> di;
-  constexpr size_t kMax = HWY_MAX_BYTES / sizeof(double);
-  const size_t lanes = hn::Lanes(dd);
+// The outcodes of the vertices in (c0, c1, c2, c3), float tag DF, as
+// int32 lanes: per plane, the double sum of the products of its non-zero
+// coefficients in x, y, z, w order (each product exact), as clip_outcode
+// skips the zero ones. kSplit: DF's vector is twice as wide as a vector of
+// doubles with its lane count, so its halves go through one at a time.
+struct PlaneTerms {
+  int count;
+  int comp[4];
+  double coef[4];
+};
+
+template <class DD, class V>
+HWY_INLINE hn::Vec<DD> plane_bits(DD dd, const V (&dc)[4], const PlaneTerms* terms, int count) {
+  auto oc = hn::Zero(dd);
+  for (int k = 0; k < count; ++k) {
+    const PlaneTerms& pt = terms[k];
+    auto d = hn::Mul(hn::Set(dd, pt.coef[0]), dc[pt.comp[0]]);
+    for (int i = 1; i < pt.count; ++i) d = hn::Add(d, hn::Mul(hn::Set(dd, pt.coef[i]), dc[pt.comp[i]]));
+    oc = hn::Add(oc, hn::IfThenElseZero(hn::Lt(d, hn::Zero(dd)), hn::Set(dd, double(1u << k))));
+  }
+  return oc;
+}
+
+template <bool kSplit, class DF, class VF>
+HWY_INLINE hn::Vec<hn::RebindToSigned<DF>> outcodes(DF df, VF c0, VF c1, VF c2, VF c3, const PlaneTerms* terms,
+                                                    int count) {
+  const hn::RebindToSigned<DF> di;
+#if HWY_TARGET != HWY_SCALAR  // (no halves there)
+  if constexpr (kSplit) {
+    const hn::Half<DF> dh;
+    const hn::Rebind<double, decltype(dh)> dd;
+    const hn::Rebind<int32_t, decltype(dd)> dhi;
+    auto half_codes = [&](auto x, auto y, auto z, auto w) {
+      const hn::Vec<decltype(dd)> dc[4] = {hn::PromoteTo(dd, x), hn::PromoteTo(dd, y), hn::PromoteTo(dd, z),
+                                           hn::PromoteTo(dd, w)};
+      return hn::DemoteTo(dhi, plane_bits(dd, dc, terms, count));
+    };
+    const auto lo = half_codes(hn::LowerHalf(dh, c0), hn::LowerHalf(dh, c1), hn::LowerHalf(dh, c2),
+                               hn::LowerHalf(dh, c3));
+    const auto hi = half_codes(hn::UpperHalf(dh, c0), hn::UpperHalf(dh, c1), hn::UpperHalf(dh, c2),
+                               hn::UpperHalf(dh, c3));
+    return hn::Combine(di, hi, lo);
+  } else
+#endif
+  {
+    const hn::Rebind<double, DF> dd;
+    const hn::Vec<decltype(dd)> dc[4] = {hn::PromoteTo(dd, c0), hn::PromoteTo(dd, c1), hn::PromoteTo(dd, c2),
+                                         hn::PromoteTo(dd, c3)};
+    (void)df;
+    return hn::DemoteTo(di, plane_bits(dd, dc, terms, count));
+  }
+}
+
+template <bool kSplit, class DF>
+void VertexStageT(const VertexJob& job, DF df) {
+  const hn::RebindToSigned<DF> di;
+  constexpr size_t kMax = HWY_MAX_BYTES / sizeof(float);
+  const size_t lanes = hn::Lanes(df);
   const float* m = job.m;
   const SetupParams& p = *job.params;
   const ClipPlanes& planes = *job.planes;
@@ -54,11 +106,6 @@ void VertexStage(const VertexJob& job) {
 
   // Each plane's non-zero coefficients, in component order. (A plane with
   // none gives d = 0 for every vertex, never outside: a zero term stands in.)
-  struct PlaneTerms {
-    int count;
-    int comp[4];
-    double coef[4];
-  };
   PlaneTerms terms[6];
   for (int k = 0; k < planes.count; ++k) {
     PlaneTerms& pt = terms[k];
@@ -67,10 +114,39 @@ void VertexStage(const VertexJob& job) {
       if (planes.plane[k][i] != 0.0f) pt.comp[pt.count] = i, pt.coef[pt.count++] = double(planes.plane[k][i]);
     if (pt.count == 0) pt.comp[0] = 0, pt.coef[0] = 0.0, pt.count = 1;
   }
+  // A quick test in float that every vertex of a vector is inside every
+  // plane, which spares the double outcodes (most vectors): possible when
+  // each plane is s c + t w (c one of x, y, z; s = +-1; t >= 0), as
+  // make_clip_planes' are. t = 0: s c >= 0, and t = 1: fl(s c + w) >= 0, are
+  // exact (a rounded sum has the sign of the exact one). Other t: with t'
+  // just below t and w a positive normal float, fl(t' w) < t w, so
+  // fl(s c + fl(t' w)) >= 0 implies s c + t w > 0.
+  struct QuickPlane {
+    int comp;
+    bool negate;
+    int kind;  // 0: t = 0, 1: t = 1, 2: t' = tq
+    float tq;
+  };
+  QuickPlane quick[6];
+  bool quick_ok = true, quick_w = false;
+  for (int k = 0; k < planes.count && quick_ok; ++k) {
+    const glm::vec4& pl = planes.plane[k];
+    int comp = -1, nonzero = 0;
+    for (int i = 0; i < 3; ++i)
+      if (pl[i] != 0.0f) comp = i, ++nonzero;
+    quick_ok = nonzero == 1 && (pl[comp] == 1.0f || pl[comp] == -1.0f) && pl.w >= 0.0f && std::isfinite(pl.w);
+    if (!quick_ok) break;
+    QuickPlane& q = quick[k];
+    q.comp = comp;
+    q.negate = pl[comp] < 0.0f;
+    q.kind = pl.w == 0.0f ? 0 : pl.w == 1.0f ? 1 : 2;
+    q.tq = float(double(pl.w) * (1.0 - 0x1p-20));
+    quick_w |= q.kind == 2;
+  }
 
   alignas(64) float px[kMax], py[kMax], pz[kMax];
   alignas(64) float cx[kMax], cy[kMax], cz[kMax], cw[kMax];
-  const hn::Rebind<uint8_t, decltype(dd)> d8;
+  const hn::Rebind<uint8_t, DF> d8;
   const auto izero = hn::Zero(di);
   // The last, partial group goes through these.
   alignas(64) float r[kMax], depth[kMax];
@@ -110,19 +186,6 @@ void VertexStage(const VertexJob& job) {
     const auto fin = hn::And(hn::And(hn::And(hn::IsFinite(x), hn::IsFinite(y)), hn::And(hn::IsFinite(z), hn::IsFinite(c0))),
                              hn::And(hn::IsFinite(c1), hn::And(hn::IsFinite(c2), hn::IsFinite(c3))));
 
-    // clip_outcode: per plane, the double sum of the products of its
-    // non-zero coefficients in x, y, z, w order (each product exact), as
-    // clip_outcode skips the zero ones.
-    const hn::Vec<decltype(dd)> dc[4] = {hn::PromoteTo(dd, c0), hn::PromoteTo(dd, c1), hn::PromoteTo(dd, c2),
-                                         hn::PromoteTo(dd, c3)};
-    auto oc = hn::Zero(dd);
-    for (int k = 0; k < planes.count; ++k) {
-      const PlaneTerms& pt = terms[k];
-      auto d = hn::Mul(hn::Set(dd, pt.coef[0]), dc[pt.comp[0]]);
-      for (int i = 1; i < pt.count; ++i) d = hn::Add(d, hn::Mul(hn::Set(dd, pt.coef[i]), dc[pt.comp[i]]));
-      oc = hn::Add(oc, hn::IfThenElseZero(hn::Lt(d, hn::Zero(dd)), hn::Set(dd, double(1u << k))));
-    }
-
     // snap_vertex.
     const auto rw = hn::Div(one, c3);
     const auto xn = hn::Mul(c0, rw), yn = hn::Mul(c1, rw), zn = hn::Mul(c2, rw);
@@ -161,7 +224,21 @@ void VertexStage(const VertexJob& job) {
     dep = hn::IfThenElseZero(ok, dep);
     // The outcode: the planes' bits, kOutcodeUnsnapped where none is set
     // but the snapping failed, kOutcodeNonFinite over everything.
-    auto oci = hn::DemoteTo(di, oc);
+    bool all_inside = quick_ok;
+    if (quick_ok) {
+      const auto fzero = hn::Zero(df);
+      // (w a normal float of at least 2^-100 where a plane needs t' w.)
+      auto inside = quick_w ? hn::Gt(c3, hn::Set(df, 0x1p-100f)) : hn::Eq(c3, c3);
+      for (int k = 0; k < planes.count; ++k) {
+        const QuickPlane& q = quick[k];
+        const auto c = q.comp == 0 ? c0 : q.comp == 1 ? c1 : c2;
+        const auto sc = q.negate ? hn::Neg(c) : c;
+        const auto d = q.kind == 0 ? sc : q.kind == 1 ? hn::Add(sc, c3) : hn::Add(sc, hn::Mul(hn::Set(df, q.tq), c3));
+        inside = hn::And(inside, hn::Not(hn::Lt(d, fzero)));
+      }
+      all_inside = hn::AllTrue(df, inside);
+    }
+    auto oci = all_inside ? izero : outcodes<kSplit>(df, c0, c1, c2, c3, terms, planes.count);
     oci = hn::Or(oci, hn::IfThenZeroElse(hn::Or(ok_i, hn::Ne(oci, izero)), hn::Set(di, kOutcodeUnsnapped)));
     oci = hn::IfThenElse(hn::RebindMask(di, fin), oci, hn::Set(di, kOutcodeNonFinite));
     const auto oc8 = hn::DemoteTo(d8, oci);
@@ -184,6 +261,16 @@ void VertexStage(const VertexJob& job) {
       std::memcpy(out.depth + first, depth, count * sizeof(float));
     }
   }
+}
+
+// Whole float vectors, their outcodes in two halves of doubles; on the
+// scalar target, one vertex at a time.
+void VertexStage(const VertexJob& job) {
+#if HWY_TARGET == HWY_SCALAR
+  VertexStageT<false>(job, hn::Rebind<float, hn::ScalableTag<double>>());
+#else
+  VertexStageT<true>(job, hn::ScalableTag<float>());
+#endif
 }
 
 }  // namespace HWY_NAMESPACE

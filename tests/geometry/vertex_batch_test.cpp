@@ -118,6 +118,54 @@ TEST(VertexStageSimd, EqualsScalarOnEveryTarget) {
   EXPECT_GT(nonfinite, 10);
 }
 
+// The SIMD stage's quick test (every vertex of a vector inside every plane,
+// in float) must never pass a vector holding one vertex just outside a
+// plane: runs of inside vertices with one vertex a float step beyond each
+// plane in turn (guard band, near, far; w = 1, where near and far are exact
+// in float, and w = 3.7, where the guard band's k w is not a float), at
+// every position of a vector.
+TEST(VertexStageSimd, QuickInsideTestNeverHidesAnOutsidePoint) {
+  const int width = 640, height = 480;
+  for (const bool reversed : {false, true}) {
+    const ClipPlanes planes = make_clip_planes(width, height, reversed, true);
+    const float kx = planes.plane[2].w, ky = planes.plane[4].w;
+    SetupParams params;
+    params.width = width;
+    params.height = height;
+    params.reversed_z = reversed;
+    for (const float w : {1.0f, 3.7f}) {
+      glm::mat4 m(1.0f);
+      m[3][3] = w;  // clip = (x, y, z, w)
+      // Just beyond k w (exactly, in double).
+      auto beyond = [](float k, float ww) {
+        float v = float(double(k) * double(ww));
+        while (double(v) <= double(k) * double(ww)) v = std::nextafter(v, 2.0f * v);
+        return v;
+      };
+      const float near_z = reversed ? std::nextafter(w, 2.0f * w) : std::nextafter(-w, -2.0f * w);
+      const float far_z = reversed ? -std::numeric_limits<float>::denorm_min() : std::nextafter(w, 2.0f * w);
+      const glm::vec3 outside[] = {{beyond(kx, w), 0.0f, 0.5f * w}, {-beyond(kx, w), 0.0f, 0.5f * w},
+                                   {0.0f, beyond(ky, w), 0.5f * w}, {0.0f, -beyond(ky, w), 0.5f * w},
+                                   {0.0f, 0.0f, near_z},           {0.0f, 0.0f, far_z}};
+      for (const glm::vec3& o : outside) {
+        for (int at = 0; at < 32; ++at) {
+          std::vector<glm::vec3> p(32, glm::vec3(0.1f, -0.2f, 0.5f * w));
+          p[size_t(at)] = o;
+          const Result want = run(false, p, p.size(), m, planes, params);
+          ASSERT_NE(want.outcode[size_t(at)], 0) << "not outside: " << o.x << " " << o.y << " " << o.z;
+          for (const std::string& target : simd_targets()) {
+            ASSERT_TRUE(set_simd_target(target));
+            const Result got = run(true, p, p.size(), m, planes, params);
+            for (size_t i = 0; i < p.size(); ++i)
+              ASSERT_EQ(want.outcode[i], got.outcode[i]) << target << " w " << w << " at " << at << " vertex " << i;
+          }
+          ASSERT_TRUE(set_simd_target(""));
+        }
+      }
+    }
+  }
+}
+
 // A vertex inside every plane that does not snap: clip (0, 0, 0, 0), which
 // is on every plane (no distance below 0) and divides 0 by 0. Only a
 // degenerate matrix gets there; both stages mark it kOutcodeUnsnapped.
