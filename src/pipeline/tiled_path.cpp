@@ -469,10 +469,18 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
     for (int i = 0; i < n; ++i) std::memcpy(color_at(px[i], py[i]), &ts.rgba[i], 4);
   };
 
+  // The tile's records lie in one run per chunk, each a cache miss to
+  // start: their first lines are asked for at once, and each record's
+  // successors a few ahead (a run of sub-pixel triangles is short).
+  for (const FrontEndChunk& ch : chunks) {
+    const size_t at = ch.bin_start[size_t(tile)];
+    if (at != ch.bin_start[size_t(tile) + 1]) __builtin_prefetch(ch.bin_items.data() + at);
+  }
   for (const FrontEndChunk& ch : chunks) {
     const BinRecord* it = ch.bin_items.data() + ch.bin_start[size_t(tile)];
     const BinRecord* end = ch.bin_items.data() + ch.bin_start[size_t(tile) + 1];
     for (; it != end; ++it) {
+      if (end - it > 4) __builtin_prefetch(it + 4);
       const BinRecord& t = *it;
       const MaterialBinding& mat = fc.materials[t.mesh];
       const PixelEdge e[3] = {pixel_edge(t, 0), pixel_edge(t, 1), pixel_edge(t, 2)};
