@@ -184,6 +184,10 @@ struct TiledPath::TileState {
   // read-modify-write) waits for the streaming stores before it to drain.
   int pending_tile = -1;
   Framebuffer* pending_fb = nullptr;
+  // Visibility rendering leaves the colour the background: `color` is then
+  // not filled, and write_out streams this value instead.
+  bool color_is_clear = false;
+  uint32_t clear_color = 0;
 };
 
 void touched_tile_span(const BinRecord& r, const SampleBox& box, int ty, int width, int height, int& lo, int& hi) {
@@ -356,8 +360,12 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
     }
     return;
   }
+  // (Under Shading::kNone nothing writes the colour: not even the blending
+  // of transparent surfaces, which fragment_after_depth skips.)
+  ts.color_is_clear = o.shading == Shading::kNone;
+  ts.clear_color = fc.clear_color;
   for (int y = 0; y < th; ++y) {
-    std::memcpy(ts.color + 4 * kTileSize * y, clear_row, 4 * size_t(tw));
+    if (!ts.color_is_clear) std::memcpy(ts.color + 4 * kTileSize * y, clear_row, 4 * size_t(tw));
     if (depth_aov) std::fill_n(ts.depth + kTileSize * y, tw, 0.0f);
     if (id_aov) std::fill_n(ts.id + kTileSize * y, tw, kNoTriangle);
   }
@@ -727,10 +735,14 @@ void TiledPath::write_out(TileState& ts) const {
   const int tw = std::min(kTileSize, width_ - tx0);
   const int th = std::min(kTileSize, height_ - ty0);
   ts.pending_tile = -1;
+  alignas(16) uint32_t clear_row[kTileSize];
+  if (ts.color_is_clear) std::fill(std::begin(clear_row), std::end(clear_row), ts.clear_color);
   // Row by row (a depth row gathered from its blocks first).
   for (int y = 0; y < th; ++y) {
     const size_t row = size_t(ty0 + y) * size_t(width_) + size_t(tx0);
-    stream_copy(fb.color.data() + 4 * row, ts.color + 4 * kTileSize * size_t(y), 4 * size_t(tw));
+    stream_copy(fb.color.data() + 4 * row,
+                ts.color_is_clear ? static_cast<const void*>(clear_row) : ts.color + 4 * kTileSize * size_t(y),
+                4 * size_t(tw));
     const float* src = ts.z + size_t(y / kBlockSize) * kTileBlocks * kBlockPixels + size_t(y % kBlockSize) * kBlockSize;
     alignas(16) float z_row[kTileSize];
     for (int x = 0; x < kTileSize; x += kBlockSize)
