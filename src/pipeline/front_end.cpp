@@ -137,6 +137,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
   chunk.triangles.clear();
   chunk.transparent.clear();
   chunk.records.clear();
+  chunk.records_only = 0;
   chunk.stats = RenderStats{};
   RenderStats& stats = chunk.stats;
   stats.triangles_in = last - first;
@@ -154,6 +155,19 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
                                                                                      : chunk.triangles;
     const uint64_t t = g - triangle_base_[m];
     const uint32_t* idx = &mesh.indices[3 * t];
+    // Visibility from the records alone (an opaque mesh: FrontEndFrame).
+    const bool record_only = f.records_only && &out == &chunk.triangles && !f.fc->materials[m].alpha_mask &&
+                             !f.fc->materials[m].transparent;
+    // The fast path's bin record of a kept triangle, after `out` took it
+    // (or, record_only, instead).
+    auto keep = [&](const SetupTriangle& st, const std::vector<SetupTriangle>& list) {
+      if (record_only) {
+        chunk.records.push_back(bin_record(st, kNoSetupTriangle));
+        ++chunk.records_only;
+      } else if (f.simd && &list == &chunk.triangles) {
+        chunk.records.push_back(bin_record(st, uint32_t(list.size() - 1)));
+      }
+    };
     const uint8_t oc[3] = {vs.outcode[slot[0]], vs.outcode[slot[1]], vs.outcode[slot[2]]};
     if ((oc[0] | oc[1] | oc[2]) & kOutcodeNonFinite) {
       ++stats.triangles_nonfinite;
@@ -256,13 +270,14 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
     const uint32_t id = uint32_t(g);
 
     if (inside) {
-      SetupTriangle& st = out.emplace_back(geo);
+      SetupTriangle local;
+      SetupTriangle& st = record_only ? (local = SetupTriangle(geo)) : out.emplace_back(geo);
       const ClipVertex* v[3] = {&cv[0], &cv[1], &cv[2]};
       setup_planes(s, v, swapped, sp, st);
       st.id = id;
       st.mesh = uint32_t(m);
       st.flat_color = flat_color;
-      if (f.simd && &out == &chunk.triangles) chunk.records.push_back(bin_record(st, uint32_t(out.size() - 1)));
+      keep(st, out);
       return;
     }
 
@@ -290,8 +305,8 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
       st.id = id;
       st.mesh = uint32_t(m);
       st.flat_color = flat_color;
-      out.push_back(st);
-      if (f.simd && &out == &chunk.triangles) chunk.records.push_back(bin_record(st, uint32_t(out.size() - 1)));
+      if (!record_only) out.push_back(st);
+      keep(st, out);
     }
   };
 
@@ -362,7 +377,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
       g += n;
     }
   }
-  stats.triangles_rasterized = chunk.triangles.size() + chunk.transparent.size();
+  stats.triangles_rasterized = chunk.triangles.size() + chunk.transparent.size() + chunk.records_only;
 }
 
 }  // namespace catmull::detail

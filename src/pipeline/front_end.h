@@ -36,6 +36,9 @@ struct BinRecord {
 };
 static_assert(sizeof(BinRecord) == 64);
 
+// BinRecord::index of a triangle kept as a record alone.
+inline constexpr uint32_t kNoSetupTriangle = ~0u;
+
 inline BinRecord bin_record(const SetupTriangle& t, uint32_t index) {
   BinRecord r;
   for (int v = 0; v < 3; ++v) r.x[v] = t.x[v], r.y[v] = t.y[v];
@@ -57,6 +60,7 @@ struct alignas(64) FrontEndChunk {
   // kUnsorted they stay in `triangles`, blended where they are drawn.)
   std::vector<SetupTriangle> transparent;
   RenderStats stats;                     // the triangle counters of this chunk
+  uint64_t records_only = 0;             // triangles with a record and no SetupTriangle
   // Fast path: bin b holds bin_items[bin_start[b] .. bin_start[b + 1]), the
   // records of the triangles whose bounding box touches tile b, in order.
   std::vector<uint32_t> bin_start;
@@ -77,6 +81,10 @@ struct FrontEndFrame {
   ClipPlanes planes;
   SetupParams params;  // width, height, depth mode, interpolation, varying mask
   bool simd = false;   // the vertex stage in SIMD (the fast path), else scalar
+  // The fast path's visibility rendering from the records alone: an
+  // opaque mesh's triangles get a BinRecord (index kNoSetupTriangle) and
+  // no SetupTriangle.
+  bool records_only = false;
 };
 
 class FrontEnd {

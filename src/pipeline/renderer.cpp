@@ -294,6 +294,12 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   fe.params.cull = options.cull;
   fe.params.varying_mask = fc.varying_mask;
   fe.simd = fast;
+  // Visibility rendering whose AOVs come from the bin records alone (depth
+  // and id; eye depth as 1 / (1/w) needs a perspective camera): the fast
+  // path keeps no SetupTriangle of an opaque mesh (TiledPath::raster_tile's
+  // record-only cases).
+  fe.records_only = fast && samples == 1 && options.shading == Shading::kNone && !(aovs & (kAovBary | kAovNormal)) &&
+                    (!(aovs & kAovDepth) || (!options.ndc && !fc.ortho));
   for (int s = 0; s < fc.samples; ++s) {
     fe.params.sample_lo = std::min({fe.params.sample_lo, fc.sample_x[s], fc.sample_y[s]});
     fe.params.sample_hi = std::max({fe.params.sample_hi, fc.sample_x[s], fc.sample_y[s]});

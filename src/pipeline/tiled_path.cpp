@@ -75,6 +75,15 @@ inline bool edges_reach(const BinRecord& r, int x0, int y0, int x1, int y1) {
   return true;
 }
 
+// The SetupTriangle of record t. A triangle kept as a record alone
+// (kNoSetupTriangle: visibility rendering that reads nothing else) gives a
+// zeroed stand-in, never read, so that no path forms a reference past the
+// end of ch.triangles.
+const SetupTriangle& full_triangle(const FrontEndChunk& ch, const BinRecord& t) {
+  static const SetupTriangle kNone{};
+  return t.index == kNoSetupTriangle ? kNone : ch.triangles[t.index];
+}
+
 // FrontEndChunk::record_tile of a triangle over more than one tile.
 constexpr uint32_t kSeveralTiles = ~0u;
 
@@ -427,7 +436,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
     const bool record_only = !shade && opaque && (!depth_aov || simd_eye_depth) && fb.bary.empty() && fb.normal.empty();
     const bool batch = shade && opaque && can_shade_batch(o.shading) && !mat.base_color;
     const bool writes = o.depth_write && !mat.transparent;
-    const SetupTriangle& full = ch.triangles[t.index];  // (a reference: read only when used)
+    const SetupTriangle& full = full_triangle(ch, t);  // (a reference: read only when used)
     int n = 0;  // batch: passing pixels so far
     int px[kTinyPixels], py[kTinyPixels];
     for (int y = y_lo; y <= y_hi; ++y) {
@@ -563,7 +572,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
       const bool kernel_writes = o.depth_write && (batch || textured);
 
       // The full record, read only once a sample is to be shaded.
-      const SetupTriangle& full = ch.triangles[t.index];
+      const SetupTriangle& full = full_triangle(ch, t);
       const bool need_full = shade || !fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty();
       ShadeBatch sb;
       sb.tri = &full;
@@ -910,7 +919,7 @@ void TiledPath::raster_msaa_tile(const FrameContext& fc, const std::vector<Front
     const BinRecord* end = ch.bin_items.data() + ch.bin_start[size_t(tile) + 1];
     for (; it != end; ++it) {
       const BinRecord& t = *it;
-      const SetupTriangle& full = ch.triangles[t.index];
+      const SetupTriangle& full = full_triangle(ch, t);
       const MaterialBinding& mat = fc.materials[t.mesh];
       const SampleEdge e[3] = {sample_edge(fc, t, 0), sample_edge(fc, t, 1), sample_edge(fc, t, 2)};
       // Batch shading for what raster_tile batches (the built-in shaders of

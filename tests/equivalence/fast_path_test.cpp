@@ -1333,12 +1333,18 @@ TEST(FastPathTextures, AlphaMaskDiscards) {
   const Scene masked = make(AlphaMode::kMask);
   const uint32_t front_tris = uint32_t(masked.meshes[0].triangle_count());
   const uint32_t all_tris = uint32_t(masked.triangle_count());
-  for (Shading shading : {Shading::kUnlit, Shading::kPbr, Shading::kNone}) {
+  // (Visibility rendering with only the depth and id AOVs is what the fast
+  // path draws from bin records alone, opaque meshes only: the masked wall
+  // must not be.)
+  for (const auto& [shading, aovs] : {std::pair{Shading::kUnlit, uint32_t(kAovAll)}, std::pair{Shading::kPbr, uint32_t(kAovAll)},
+                                      std::pair{Shading::kNone, uint32_t(kAovAll)},
+                                      std::pair{Shading::kNone, uint32_t(kAovDepth | kAovId)}}) {
     for (std::optional<TextureFilter> filter : {std::optional<TextureFilter>{}, std::optional{TextureFilter::kTrilinear}}) {
-      RenderOptions o = sized(199, 123);
+      RenderOptions o = sized(199, 123, aovs);
       o.shading = shading;
       o.texture_filter = filter;
-      const std::string label = "alpha mask " + std::to_string(int(shading)) + (filter ? " trilinear" : "");
+      const std::string label = "alpha mask " + std::to_string(int(shading)) + (filter ? " trilinear" : "") +
+                                " aovs " + std::to_string(aovs);
       const Reference ref = check_fast_path(masked, test::soup_camera(), o, label);
       ASSERT_TRUE(ref.ok);
       const Reference opaque = render_reference(make(AlphaMode::kOpaque), test::soup_camera(), o);
@@ -1873,6 +1879,18 @@ TEST(FastPathTransparency, EveryModeAtOneAndFourSamples) {
       b.transparency = mode;
       b.blend = samples == 1 ? BlendMode::kAdditive : BlendMode::kAlpha;
       ASSERT_TRUE(check_fast_path(builtin, *builtin.camera, b, "builtin " + label).ok);
+      // Visibility rendering with the depth and id AOVs alone, which the
+      // fast path draws from bin records for opaque meshes only: a
+      // transparent surface writes neither. (The opaque wall first.)
+      Scene swapped = walls;
+      std::swap(swapped.meshes[0], swapped.meshes[1]);
+      ASSERT_FALSE(swapped.meshes[0].material.alpha_mode == AlphaMode::kBlend);
+      RenderOptions v = multisampled(131, 77, SampleMode{samples, false}, kAovDepth | kAovId);
+      v.transparency = mode;
+      v.shading = Shading::kNone;
+      const Reference vis = check_fast_path(swapped, test::soup_camera(), v, label + " visibility");
+      ASSERT_TRUE(vis.ok);
+      EXPECT_GT(vis.stats.fragments_shaded, uint64_t(1000)) << label;
     }
   }
 }
