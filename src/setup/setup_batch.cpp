@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <type_traits>
 
 #include "catmull/limits.h"
 #include "setup/setup_batch.h"
@@ -34,54 +35,71 @@ namespace catmull::detail {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
+// The snapped x and y of the corners of triangles [first, first + count)
+// of the job, as lanes of tag D (lanes past count: zero, flagged), and
+// each triangle's OR of its corners' outcodes (a consecutive group's three
+// vector loads each, else gathered one corner at a time).
+template <class D>
+struct Corners {
+  hn::Vec<D> x[3], y[3], flag;
+};
+
+template <class D>
+HWY_INLINE void load_corners(D di, const TriageJob& job, bool consecutive, uint32_t i0, size_t first, size_t count,
+                             Corners<D>& c) {
+  constexpr size_t kMax = HWY_MAX_BYTES / sizeof(int32_t);
+  const size_t lanes = hn::Lanes(di);
+  const VertexSlots& vs = job.vertices;
+  alignas(64) int32_t vx[3][kMax], vy[3][kMax], flag[kMax];
+  if (consecutive && count == lanes) {
+    const uint64_t v = job.vertex_base + i0 + 3 * first;
+    hn::LoadInterleaved3(di, vs.x + v, c.x[0], c.x[1], c.x[2]);
+    hn::LoadInterleaved3(di, vs.y + v, c.y[0], c.y[1], c.y[2]);
+    const uint8_t* oc = vs.outcode + v;
+    for (size_t i = 0; i < lanes; ++i) flag[i] = oc[3 * i] | oc[3 * i + 1] | oc[3 * i + 2];
+    c.flag = hn::Load(di, flag);
+    return;
+  }
+  for (size_t i = 0; i < lanes; ++i) {
+    if (i >= count) {
+      for (int k = 0; k < 3; ++k) vx[k][i] = vy[k][i] = 0;
+      flag[i] = 1;  // past the end: handled by nobody (masked off by the caller)
+      continue;
+    }
+    const uint32_t* idx = job.indices + 3 * (first + i);
+    uint32_t any = 0;
+    for (int k = 0; k < 3; ++k) {
+      const uint64_t g = job.vertex_base + idx[k];
+      any |= vs.outcode[g];
+      vx[k][i] = vs.x[g];
+      vy[k][i] = vs.y[g];
+    }
+    flag[i] = int32_t(any);
+  }
+  for (int k = 0; k < 3; ++k) c.x[k] = hn::Load(di, vx[k]), c.y[k] = hn::Load(di, vy[k]);
+  c.flag = hn::Load(di, flag);
+}
+
 // Triangles [begin, end) of the job in double lanes, exact for every
 // snapped coordinate; bits of the result as TriageTriangles'.
 uint64_t TriageDouble(const TriageJob& job, bool consecutive, uint32_t i0, size_t begin, size_t end) {
   const hn::ScalableTag<double> dd;
   const hn::Rebind<int32_t, decltype(dd)> di;
-  constexpr size_t kMax = HWY_MAX_BYTES / sizeof(double);
   const size_t lanes = hn::Lanes(dd);
   const SetupParams& p = *job.params;
   const bool single_sample = p.sample_lo == kSubpixelHalf && p.sample_hi == kSubpixelHalf;
-
-  const VertexSlots& vs = job.vertices;
   const auto izero = hn::Zero(di);
 
-  alignas(64) int32_t vx[3][kMax], vy[3][kMax], flag[kMax];
   uint64_t scalar = 0;
   for (size_t first = begin; first < end; first += lanes) {
     const size_t count = std::min(lanes, end - first);
-    hn::Vec<decltype(di)> x0, x1, x2, y0, y1, y2;
-    if (consecutive && count == lanes) {
-      const uint64_t v = job.vertex_base + i0 + 3 * first;
-      hn::LoadInterleaved3(di, vs.x + v, x0, x1, x2);
-      hn::LoadInterleaved3(di, vs.y + v, y0, y1, y2);
-      const uint8_t* oc = vs.outcode + v;
-      for (size_t i = 0; i < lanes; ++i) flag[i] = oc[3 * i] | oc[3 * i + 1] | oc[3 * i + 2];
-    } else {
-      for (size_t i = 0; i < lanes; ++i) {
-        if (i >= count) {
-          for (int k = 0; k < 3; ++k) vx[k][i] = vy[k][i] = 0;
-          flag[i] = 1;  // past the end: handled by nobody (masked off below)
-          continue;
-        }
-        const uint32_t* idx = job.indices + 3 * (first + i);
-        uint32_t any = 0;
-        for (int k = 0; k < 3; ++k) {
-          const uint64_t g = job.vertex_base + idx[k];
-          any |= vs.outcode[g];
-          vx[k][i] = vs.x[g];
-          vy[k][i] = vs.y[g];
-        }
-        flag[i] = int32_t(any);
-      }
-      x0 = hn::Load(di, vx[0]), x1 = hn::Load(di, vx[1]), x2 = hn::Load(di, vx[2]);
-      y0 = hn::Load(di, vy[0]), y1 = hn::Load(di, vy[1]), y2 = hn::Load(di, vy[2]);
-    }
+    Corners<std::remove_const_t<decltype(di)>> c;
+    load_corners(di, job, consecutive, i0, first, count, c);
+    auto x0 = c.x[0], x1 = c.x[1], x2 = c.x[2], y0 = c.y[0], y1 = c.y[1], y2 = c.y[2];
     // A corner outside, not finite or not snapped (outcode != 0): the
     // scalar front end. Its x and y are unspecified: zeroed, to keep the
     // arithmetic below in range.
-    const auto flagged_i = hn::Ne(hn::Load(di, flag), izero);
+    const auto flagged_i = hn::Ne(c.flag, izero);
     x0 = hn::IfThenZeroElse(flagged_i, x0), x1 = hn::IfThenZeroElse(flagged_i, x1), x2 = hn::IfThenZeroElse(flagged_i, x2);
     y0 = hn::IfThenZeroElse(flagged_i, y0), y1 = hn::IfThenZeroElse(flagged_i, y1), y2 = hn::IfThenZeroElse(flagged_i, y2);
     const auto to_d = [&](auto v) { return hn::PromoteTo(dd, v); };
@@ -164,11 +182,9 @@ uint64_t TriageDouble(const TriageJob& job, bool consecutive, uint32_t i0, size_
 
 uint64_t TriageTriangles(const TriageJob& job) {
   const hn::ScalableTag<int32_t> di;
-  constexpr size_t kMax = HWY_MAX_BYTES / sizeof(int32_t);
   const size_t lanes = hn::Lanes(di);
   const SetupParams& p = *job.params;
   const bool single_sample = p.sample_lo == kSubpixelHalf && p.sample_hi == kSubpixelHalf;
-  const VertexSlots& vs = job.vertices;
   const auto izero = hn::Zero(di);
 
   // A soup's corners are consecutive (indices[j] == indices[0] + j): then
@@ -184,40 +200,15 @@ uint64_t TriageTriangles(const TriageJob& job) {
   // area is then below 2^27, and the centre test's terms below 2^29, see
   // there); a group with a larger triangle goes to TriageDouble.
   constexpr int32_t kSmall = int32_t{1} << 13;
-  alignas(64) int32_t vx[3][kMax], vy[3][kMax], flag[kMax];
   uint64_t scalar = 0;
   for (size_t first = 0; first < job.n; first += lanes) {
     const size_t count = std::min(lanes, job.n - first);
-    hn::Vec<decltype(di)> x0, x1, x2, y0, y1, y2;
-    if (consecutive && count == lanes) {
-      const uint64_t v = job.vertex_base + i0 + 3 * first;
-      hn::LoadInterleaved3(di, vs.x + v, x0, x1, x2);
-      hn::LoadInterleaved3(di, vs.y + v, y0, y1, y2);
-      const uint8_t* oc = vs.outcode + v;
-      for (size_t i = 0; i < lanes; ++i) flag[i] = oc[3 * i] | oc[3 * i + 1] | oc[3 * i + 2];
-    } else {
-      for (size_t i = 0; i < lanes; ++i) {
-        if (i >= count) {
-          for (int k = 0; k < 3; ++k) vx[k][i] = vy[k][i] = 0;
-          flag[i] = 1;  // past the end: handled by nobody (masked off below)
-          continue;
-        }
-        const uint32_t* idx = job.indices + 3 * (first + i);
-        uint32_t any = 0;
-        for (int k = 0; k < 3; ++k) {
-          const uint64_t g = job.vertex_base + idx[k];
-          any |= vs.outcode[g];
-          vx[k][i] = vs.x[g];
-          vy[k][i] = vs.y[g];
-        }
-        flag[i] = int32_t(any);
-      }
-      x0 = hn::Load(di, vx[0]), x1 = hn::Load(di, vx[1]), x2 = hn::Load(di, vx[2]);
-      y0 = hn::Load(di, vy[0]), y1 = hn::Load(di, vy[1]), y2 = hn::Load(di, vy[2]);
-    }
+    Corners<std::remove_const_t<decltype(di)>> c;
+    load_corners(di, job, consecutive, i0, first, count, c);
+    auto x0 = c.x[0], x1 = c.x[1], x2 = c.x[2], y0 = c.y[0], y1 = c.y[1], y2 = c.y[2];
     // A corner outside, not finite or not snapped: the scalar front end
     // (its x and y are unspecified: zeroed, to keep the arithmetic in range).
-    const auto flagged = hn::Ne(hn::Load(di, flag), izero);
+    const auto flagged = hn::Ne(c.flag, izero);
     x0 = hn::IfThenZeroElse(flagged, x0), x1 = hn::IfThenZeroElse(flagged, x1), x2 = hn::IfThenZeroElse(flagged, x2);
     y0 = hn::IfThenZeroElse(flagged, y0), y1 = hn::IfThenZeroElse(flagged, y1), y2 = hn::IfThenZeroElse(flagged, y2);
     // (Snapped coordinates lie within 2^25 of each other: these differences
@@ -263,7 +254,7 @@ uint64_t TriageTriangles(const TriageJob& job) {
       // The first centre, and the corners relative to it (zero where not tiny).
       const auto px0 = hn::Add(hn::ShiftLeft<kSubpixelBits>(x_lo), hn::Set(di, kSubpixelHalf));
       const auto py0 = hn::Add(hn::ShiftLeft<kSubpixelBits>(y_lo), hn::Set(di, kSubpixelHalf));
-      auto rel = [&](auto v, auto c) { return hn::IfThenElseZero(tiny, hn::Sub(v, c)); };
+      auto rel = [&](auto v, auto origin) { return hn::IfThenElseZero(tiny, hn::Sub(v, origin)); };
       const auto ax = rel(x0, px0), ay = rel(y0, py0), bxr = rel(bx, px0), byr = rel(by, py0);
       const auto cxr = rel(cx, px0), cyr = rel(cy, py0);
       struct E {
