@@ -38,11 +38,21 @@ namespace hn = hwy::HWY_NAMESPACE;
 // The snapped x and y of the corners of triangles [first, first + count)
 // of the job, as lanes of tag D (lanes past count: zero, flagged), and
 // each triangle's OR of its corners' outcodes (a consecutive group's three
-// vector loads each, else gathered one corner at a time).
+// vector loads each, else gathered one corner at a time); a flagged
+// triangle's corners are zero.
 template <class D>
 struct Corners {
   hn::Vec<D> x[3], y[3], flag;
 };
+
+// A corner outside, not finite or not snapped (outcode != 0) is the
+// scalar front end's; its x and y are unspecified: zeroed, to keep the
+// kernels' arithmetic in range.
+template <class D>
+HWY_INLINE void zero_flagged(D di, Corners<D>& c) {
+  const auto flagged = hn::Ne(c.flag, hn::Zero(di));
+  for (int k = 0; k < 3; ++k) c.x[k] = hn::IfThenZeroElse(flagged, c.x[k]), c.y[k] = hn::IfThenZeroElse(flagged, c.y[k]);
+}
 
 template <class D>
 HWY_INLINE void load_corners(D di, const TriageJob& job, bool consecutive, uint32_t i0, size_t first, size_t count,
@@ -58,6 +68,7 @@ HWY_INLINE void load_corners(D di, const TriageJob& job, bool consecutive, uint3
     const uint8_t* oc = vs.outcode + v;
     for (size_t i = 0; i < lanes; ++i) flag[i] = oc[3 * i] | oc[3 * i + 1] | oc[3 * i + 2];
     c.flag = hn::Load(di, flag);
+    zero_flagged(di, c);
     return;
   }
   for (size_t i = 0; i < lanes; ++i) {
@@ -78,6 +89,34 @@ HWY_INLINE void load_corners(D di, const TriageJob& job, bool consecutive, uint3
   }
   for (int k = 0; k < 3; ++k) c.x[k] = hn::Load(di, vx[k]), c.y[k] = hn::Load(di, vy[k]);
   c.flag = hn::Load(di, flag);
+  zero_flagged(di, c);
+}
+
+// Of the corners c (zeroed where flagged) and the orientation swap
+// (vertices 1 and 2 exchanged where area2 < 0): corners b and c of the
+// clockwise triangle, and the pixel box of the samples it may cover
+// (setup_geometry's sample_box, floor and ceiling by shifts), empty or not.
+template <class D>
+struct TriangleBox {
+  hn::Vec<D> bx, by, cx, cy, x_lo, x_hi, y_lo, y_hi;
+  hn::Mask<D> empty;
+};
+
+template <class D>
+HWY_INLINE TriangleBox<D> triangle_box(D di, hn::Mask<D> swap, const Corners<D>& c, const SetupParams& p) {
+  TriangleBox<D> t;
+  t.bx = hn::IfThenElse(swap, c.x[2], c.x[1]), t.by = hn::IfThenElse(swap, c.y[2], c.y[1]);
+  t.cx = hn::IfThenElse(swap, c.x[1], c.x[2]), t.cy = hn::IfThenElse(swap, c.y[1], c.y[2]);
+  const auto izero = hn::Zero(di);
+  const auto lo = hn::Set(di, p.sample_lo), hi = hn::Set(di, p.sample_hi);
+  const auto min_x = hn::Min(c.x[0], hn::Min(c.x[1], c.x[2])), max_x = hn::Max(c.x[0], hn::Max(c.x[1], c.x[2]));
+  const auto min_y = hn::Min(c.y[0], hn::Min(c.y[1], c.y[2])), max_y = hn::Max(c.y[0], hn::Max(c.y[1], c.y[2]));
+  t.x_lo = hn::Max(izero, hn::Neg(hn::ShiftRight<kSubpixelBits>(hn::Sub(hi, min_x))));
+  t.x_hi = hn::Min(hn::Set(di, p.width - 1), hn::ShiftRight<kSubpixelBits>(hn::Sub(max_x, lo)));
+  t.y_lo = hn::Max(izero, hn::Neg(hn::ShiftRight<kSubpixelBits>(hn::Sub(hi, min_y))));
+  t.y_hi = hn::Min(hn::Set(di, p.height - 1), hn::ShiftRight<kSubpixelBits>(hn::Sub(max_y, lo)));
+  t.empty = hn::Or(hn::Gt(t.x_lo, t.x_hi), hn::Gt(t.y_lo, t.y_hi));
+  return t;
 }
 
 // Triangles [begin, end) of the job in double lanes, exact for every
@@ -95,13 +134,8 @@ uint64_t TriageDouble(const TriageJob& job, bool consecutive, uint32_t i0, size_
     const size_t count = std::min(lanes, end - first);
     Corners<std::remove_const_t<decltype(di)>> c;
     load_corners(di, job, consecutive, i0, first, count, c);
-    auto x0 = c.x[0], x1 = c.x[1], x2 = c.x[2], y0 = c.y[0], y1 = c.y[1], y2 = c.y[2];
-    // A corner outside, not finite or not snapped (outcode != 0): the
-    // scalar front end. Its x and y are unspecified: zeroed, to keep the
-    // arithmetic below in range.
-    const auto flagged_i = hn::Ne(c.flag, izero);
-    x0 = hn::IfThenZeroElse(flagged_i, x0), x1 = hn::IfThenZeroElse(flagged_i, x1), x2 = hn::IfThenZeroElse(flagged_i, x2);
-    y0 = hn::IfThenZeroElse(flagged_i, y0), y1 = hn::IfThenZeroElse(flagged_i, y1), y2 = hn::IfThenZeroElse(flagged_i, y2);
+    const auto x0 = c.x[0], x1 = c.x[1], x2 = c.x[2], y0 = c.y[0], y1 = c.y[1], y2 = c.y[2];
+    const auto flagged_i = hn::Ne(c.flag, izero);  // the scalar front end's
     const auto to_d = [&](auto v) { return hn::PromoteTo(dd, v); };
     // Masks between the double lanes and the int32 lanes (same count, other width).
     const auto to_dmask = [&](auto mi) { return hn::Ne(to_d(hn::IfThenElseZero(mi, hn::Set(di, 1))), hn::Zero(dd)); };
@@ -118,17 +152,10 @@ uint64_t TriageDouble(const TriageJob& job, bool consecutive, uint32_t i0, size_
                                                      : hn::FirstN(dd, 0);
     // Clockwise on screen: (a, b, c) = (0, 1, 2), or (0, 2, 1) when area2 < 0.
     const auto swap = to_imask(hn::Lt(area2, zero));
-    const auto bx = hn::IfThenElse(swap, x2, x1), by = hn::IfThenElse(swap, y2, y1);
-    const auto cx = hn::IfThenElse(swap, x1, x2), cy = hn::IfThenElse(swap, y1, y2);
-    // Bounding box of the samples it may cover (floor and ceiling by shifts).
-    const auto lo = hn::Set(di, p.sample_lo), hi = hn::Set(di, p.sample_hi);
-    const auto min_x = hn::Min(x0, hn::Min(x1, x2)), max_x = hn::Max(x0, hn::Max(x1, x2));
-    const auto min_y = hn::Min(y0, hn::Min(y1, y2)), max_y = hn::Max(y0, hn::Max(y1, y2));
-    const auto x_lo = hn::Max(izero, hn::Neg(hn::ShiftRight<kSubpixelBits>(hn::Sub(hi, min_x))));
-    const auto x_hi = hn::Min(hn::Set(di, p.width - 1), hn::ShiftRight<kSubpixelBits>(hn::Sub(max_x, lo)));
-    const auto y_lo = hn::Max(izero, hn::Neg(hn::ShiftRight<kSubpixelBits>(hn::Sub(hi, min_y))));
-    const auto y_hi = hn::Min(hn::Set(di, p.height - 1), hn::ShiftRight<kSubpixelBits>(hn::Sub(max_y, lo)));
-    auto empty = hn::Or(hn::Gt(x_lo, x_hi), hn::Gt(y_lo, y_hi));
+    const TriangleBox<std::remove_const_t<decltype(di)>> tb = triangle_box(di, swap, c, p);
+    const auto bx = tb.bx, by = tb.by, cx = tb.cx, cy = tb.cy;
+    const auto x_lo = tb.x_lo, x_hi = tb.x_hi, y_lo = tb.y_lo, y_hi = tb.y_hi;
+    auto empty = tb.empty;
     if (single_sample) {
       // At most 2x2 centres: empty unless one is covered (the rasterizers'
       // E + bias >= 0 on each edge a->b, b->c, c->a).
@@ -205,12 +232,8 @@ uint64_t TriageTriangles(const TriageJob& job) {
     const size_t count = std::min(lanes, job.n - first);
     Corners<std::remove_const_t<decltype(di)>> c;
     load_corners(di, job, consecutive, i0, first, count, c);
-    auto x0 = c.x[0], x1 = c.x[1], x2 = c.x[2], y0 = c.y[0], y1 = c.y[1], y2 = c.y[2];
-    // A corner outside, not finite or not snapped: the scalar front end
-    // (its x and y are unspecified: zeroed, to keep the arithmetic in range).
-    const auto flagged = hn::Ne(c.flag, izero);
-    x0 = hn::IfThenZeroElse(flagged, x0), x1 = hn::IfThenZeroElse(flagged, x1), x2 = hn::IfThenZeroElse(flagged, x2);
-    y0 = hn::IfThenZeroElse(flagged, y0), y1 = hn::IfThenZeroElse(flagged, y1), y2 = hn::IfThenZeroElse(flagged, y2);
+    const auto x0 = c.x[0], x1 = c.x[1], x2 = c.x[2], y0 = c.y[0], y1 = c.y[1], y2 = c.y[2];
+    const auto flagged = hn::Ne(c.flag, izero);  // the scalar front end's
     // (Snapped coordinates lie within 2^25 of each other: these differences
     // do not overflow.)
     const auto ex1 = hn::Sub(x1, x0), ex2 = hn::Sub(x2, x0), ey1 = hn::Sub(y1, y0), ey2 = hn::Sub(y2, y0);
@@ -230,17 +253,10 @@ uint64_t TriageTriangles(const TriageJob& job) {
                                                      : hn::FirstN(di, 0);
     // Clockwise on screen: (a, b, c) = (0, 1, 2), or (0, 2, 1) when area2 < 0.
     const auto swap = hn::Lt(area2, izero);
-    const auto bx = hn::IfThenElse(swap, x2, x1), by = hn::IfThenElse(swap, y2, y1);
-    const auto cx = hn::IfThenElse(swap, x1, x2), cy = hn::IfThenElse(swap, y1, y2);
-    // Bounding box of the samples it may cover (floor and ceiling by shifts).
-    const auto lo = hn::Set(di, p.sample_lo), hi = hn::Set(di, p.sample_hi);
-    const auto min_x = hn::Min(x0, hn::Min(x1, x2)), max_x = hn::Max(x0, hn::Max(x1, x2));
-    const auto min_y = hn::Min(y0, hn::Min(y1, y2)), max_y = hn::Max(y0, hn::Max(y1, y2));
-    const auto x_lo = hn::Max(izero, hn::Neg(hn::ShiftRight<kSubpixelBits>(hn::Sub(hi, min_x))));
-    const auto x_hi = hn::Min(hn::Set(di, p.width - 1), hn::ShiftRight<kSubpixelBits>(hn::Sub(max_x, lo)));
-    const auto y_lo = hn::Max(izero, hn::Neg(hn::ShiftRight<kSubpixelBits>(hn::Sub(hi, min_y))));
-    const auto y_hi = hn::Min(hn::Set(di, p.height - 1), hn::ShiftRight<kSubpixelBits>(hn::Sub(max_y, lo)));
-    auto empty = hn::Or(hn::Gt(x_lo, x_hi), hn::Gt(y_lo, y_hi));
+    const TriangleBox<std::remove_const_t<decltype(di)>> tb = triangle_box(di, swap, c, p);
+    const auto bx = tb.bx, by = tb.by, cx = tb.cx, cy = tb.cy;
+    const auto x_lo = tb.x_lo, x_hi = tb.x_hi, y_lo = tb.y_lo, y_hi = tb.y_hi;
+    auto empty = tb.empty;
     if (single_sample) {
       // At most 2x2 centres: empty unless one is covered (the rasterizers'
       // E + bias >= 0 on each edge a->b, b->c, c->a), with coordinates
