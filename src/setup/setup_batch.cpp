@@ -119,6 +119,23 @@ HWY_INLINE TriangleBox<D> triangle_box(D di, hn::Mask<D> swap, const Corners<D>&
   return t;
 }
 
+// The outcome setup_geometry would give the first `count` lanes, in its
+// order: degenerate, culled, empty, kept (flagged lanes: not decided here).
+// Counts the decided ones; returns the bits of the others.
+template <class D, class M>
+HWY_INLINE uint64_t outcomes(D d, M flagged, M degenerate, M culled, M empty, size_t count, TriageCounts& counts) {
+  const auto valid = hn::Not(flagged);
+  const auto is_degenerate = hn::And(valid, degenerate);
+  const auto is_culled = hn::AndNot(degenerate, hn::And(valid, culled));  // (culled excludes area2 == 0 anyway)
+  const auto is_empty = hn::AndNot(degenerate, hn::AndNot(culled, hn::And(valid, empty)));
+  const auto decided = hn::Or(is_degenerate, hn::Or(is_culled, is_empty));
+  const uint64_t live = count >= 64 ? ~uint64_t{0} : (uint64_t{1} << count) - 1;
+  counts.degenerate += uint64_t(__builtin_popcountll(mask_bits(d, is_degenerate) & live));
+  counts.culled += uint64_t(__builtin_popcountll(mask_bits(d, is_culled) & live));
+  counts.empty += uint64_t(__builtin_popcountll(mask_bits(d, is_empty) & live));
+  return ~mask_bits(d, decided) & live;
+}
+
 // Triangles [begin, end) of the job in double lanes, exact for every
 // snapped coordinate; bits of the result as TriageTriangles'.
 uint64_t TriageDouble(const TriageJob& job, bool consecutive, uint32_t i0, size_t begin, size_t end) {
@@ -191,18 +208,7 @@ uint64_t TriageDouble(const TriageJob& job, bool consecutive, uint32_t i0, size_
       }
       empty = hn::Or(empty, hn::AndNot(to_imask(covered), tiny));
     }
-    // The outcome setup_geometry would give, in its order: degenerate, culled, empty, kept.
-    const auto flagged = to_dmask(flagged_i);
-    const auto valid = hn::Not(flagged);
-    const auto is_degenerate = hn::And(valid, degenerate);
-    const auto is_culled = hn::AndNot(degenerate, hn::And(valid, culled));  // (culled excludes area2 == 0 anyway)
-    const auto is_empty = hn::AndNot(degenerate, hn::AndNot(culled, hn::And(valid, to_dmask(empty))));
-    const auto decided = hn::Or(is_degenerate, hn::Or(is_culled, is_empty));
-    const uint64_t live = count >= 64 ? ~uint64_t{0} : (uint64_t{1} << count) - 1;
-    job.counts->degenerate += uint64_t(__builtin_popcountll(mask_bits(dd, is_degenerate) & live));
-    job.counts->culled += uint64_t(__builtin_popcountll(mask_bits(dd, is_culled) & live));
-    job.counts->empty += uint64_t(__builtin_popcountll(mask_bits(dd, is_empty) & live));
-    scalar |= (~mask_bits(dd, decided) & live) << first;
+    scalar |= outcomes(dd, to_dmask(flagged_i), degenerate, culled, to_dmask(empty), count, *job.counts) << first;
   }
   return scalar;
 }
@@ -304,17 +310,7 @@ uint64_t TriageTriangles(const TriageJob& job) {
       }
       empty = hn::Or(empty, hn::AndNot(covered, tiny));
     }
-    // The outcome setup_geometry would give, in its order: degenerate, culled, empty, kept.
-    const auto valid = hn::Not(flagged);
-    const auto is_degenerate = hn::And(valid, degenerate);
-    const auto is_culled = hn::AndNot(degenerate, hn::And(valid, culled));
-    const auto is_empty = hn::AndNot(degenerate, hn::AndNot(culled, hn::And(valid, empty)));
-    const auto decided = hn::Or(is_degenerate, hn::Or(is_culled, is_empty));
-    const uint64_t live = count >= 64 ? ~uint64_t{0} : (uint64_t{1} << count) - 1;
-    job.counts->degenerate += uint64_t(__builtin_popcountll(mask_bits(di, is_degenerate) & live));
-    job.counts->culled += uint64_t(__builtin_popcountll(mask_bits(di, is_culled) & live));
-    job.counts->empty += uint64_t(__builtin_popcountll(mask_bits(di, is_empty) & live));
-    scalar |= (~mask_bits(di, decided) & live) << first;
+    scalar |= outcomes(di, flagged, degenerate, culled, empty, count, *job.counts) << first;
   }
   return scalar;
 }
