@@ -20,8 +20,9 @@
 // - anisotropic probes: the sum from +0 of probe i = 1..N at uv + axis *
 //   (float(i) / float(N + 1) - 0.5f), divided by float(N); N = 1 is the
 //   plain trilinear sample at uv.
-// Texel fetches are 32-bit index gathers into the float RGBA texels of all
-// levels (at most 4/3 * 16384^2 * 4 < 2^31 floats).
+// Texel indices are 32-bit, into the float RGBA texels of all levels (at
+// most 4/3 * 16384^2 * 4 < 2^31 floats); each texel is read as one 128-bit
+// block (Fetch).
 #include "texture/sample_batch.h"
 
 #include <algorithm>
@@ -176,10 +177,53 @@ HWY_INLINE VF Log2Fixed(DF d, VF x) {
 }
 
 // One texel per lane: idx4 = 4 * (texel index in texels).
+#if HWY_TARGET == HWY_SCALAR
 HWY_INLINE V4 Fetch(DF d, const float* texels, VI idx4) {
   return {hn::GatherIndex(d, texels, idx4), hn::GatherIndex(d, texels + 1, idx4),
           hn::GatherIndex(d, texels + 2, idx4), hn::GatherIndex(d, texels + 3, idx4)};
 }
+#else
+// A texel is 4 packed floats, one 128-bit block: each is read with one
+// block load and the lanes are transposed to channels, instead of 4
+// gathers of one float a lane (a 16-lane gather costs about 16 loads,
+// and the sampler was spending most of its time in them). Lane
+// 4 b + k of the result comes from block b of q[k], which holds texel
+// 4 b + k whole; the 4 x 4 transpose inside each block then gives r, g,
+// b, a in lane order. Loads only, the same floats: the values are those
+// of the gathers.
+//
+// The vector whose block b is texel idx[4 b + k], built by halves
+// (blending broadcast block loads instead made GCC 12 fail with an
+// internal compiler error on AVX3).
+template <class D>
+HWY_INLINE hn::Vec<D> TexelBlocks(D d, const float* texels, const int32_t* idx, size_t k) {
+  if constexpr (hn::MaxLanes(d) <= 4) {
+    return hn::LoadU(d, texels + idx[k]);
+  } else {
+    const hn::Half<D> dh;
+    return hn::Combine(d, TexelBlocks(dh, texels, idx + hn::MaxLanes(dh), k),
+                       TexelBlocks(dh, texels, idx, k));
+  }
+}
+
+HWY_INLINE V4 Fetch(DF d, const float* texels, VI idx4) {
+  constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
+  HWY_ALIGN int32_t idx[kMaxLanes];
+  hn::Store(idx4, DI(), idx);
+  const VF q[4] = {TexelBlocks(d, texels, idx, 0), TexelBlocks(d, texels, idx, 1),
+                   TexelBlocks(d, texels, idx, 2), TexelBlocks(d, texels, idx, 3)};
+  const hn::RepartitionToWide<DF> dd;
+  const VF lo01 = hn::InterleaveLower(d, q[0], q[1]);  // r0 r1 g0 g1 per block
+  const VF lo23 = hn::InterleaveLower(d, q[2], q[3]);
+  const VF hi01 = hn::InterleaveUpper(d, q[0], q[1]);  // b0 b1 a0 a1
+  const VF hi23 = hn::InterleaveUpper(d, q[2], q[3]);
+  const auto pairs = [&](VF x) { return hn::BitCast(dd, x); };
+  return {hn::BitCast(d, hn::InterleaveLower(dd, pairs(lo01), pairs(lo23))),
+          hn::BitCast(d, hn::InterleaveUpper(dd, pairs(lo01), pairs(lo23))),
+          hn::BitCast(d, hn::InterleaveLower(dd, pairs(hi01), pairs(hi23))),
+          hn::BitCast(d, hn::InterleaveUpper(dd, pairs(hi01), pairs(hi23)))};
+}
+#endif
 
 // a * wa + b * wb, per channel.
 HWY_INLINE V4 Mix(V4 x, VF wx, V4 y, VF wy) {
