@@ -581,7 +581,10 @@ BatchContext make_context(const SetupTriangle& t, const Lighting& lighting) {
   c.tri = &t;
   c.light_dir = lighting.light_dir;
   c.eye = lighting.eye;
-  c.half_inf = safe_normalize(lighting.light_dir + lighting.light_dir);  // view_dir is L
+  // Only the eye at infinity reads it (view_dir is L there); a finite eye
+  // skips the square root and divisions, once per batch.
+  c.half_inf = lighting.eye_at_infinity ? safe_normalize(lighting.light_dir + lighting.light_dir)
+                                        : glm::vec3(0.0f);
   c.normal_sign = t.back_facing ? -0.0f : 0.0f;
   c.srgb = &srgb_tables();
   return c;

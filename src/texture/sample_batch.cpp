@@ -419,10 +419,15 @@ void SampleBatchTarget(const BatchTexture& t, const BatchPointers& p, size_t n) 
   // The tail: through buffers of one whole vector, padded with uv = 0 and
   // zero derivatives (valid inputs whose results are dropped).
   constexpr size_t kMax = HWY_MAX_BYTES / sizeof(float);
-  HWY_ALIGN float in[6][kMax] = {};
+  HWY_ALIGN float in[6][kMax];
   HWY_ALIGN float out[4][kMax];
   const size_t rest = n - i;
   const bool derivatives = t.filter == TextureFilter::kTrilinear;
+  // Vector stores of zeros (an = {} initializer became a rep stos, slow
+  // for the short tails most batches have).
+  for (size_t j = 0; j < (derivatives ? 6 : 2); ++j) {
+    for (size_t k = 0; k < kMax; k += lanes) hn::Store(hn::Zero(d), d, in[j] + k);
+  }
   for (size_t k = 0; k < rest; ++k) {
     in[0][k] = p.u[i + k];
     in[1][k] = p.v[i + k];
