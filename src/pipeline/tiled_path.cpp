@@ -176,12 +176,10 @@ struct TiledPath::TileState {
   uint64_t valid[kBlocksPerTile];
   float tile_min = 0.0f, tile_max = 0.0f;
   bool range_dirty = false;
-  // Textured batch scratch: one block's passing samples, compacted.
-  float dx[kBlockPixels], dy[kBlockPixels];
-  float u[kBlockPixels], v[kBlockPixels], dudx[kBlockPixels], dvdx[kBlockPixels], dudy[kBlockPixels],
-      dvdy[kBlockPixels];
+  // Batch scratch: one block's passing samples, compacted (their offsets,
+  // and the texture inputs of textured ones), and the base colours sampled.
+  alignas(64) TexturePoints pt;
   float r[kBlockPixels], g[kBlockPixels], b[kBlockPixels], a[kBlockPixels];
-  float block_u[kBlockPixels], block_v[kBlockPixels];  // uv at every pixel of the block
   uint32_t rgba[kBlockPixels];
   // MSAA batch shading: where each shading point's colour goes (its pixel's
   // first sample and the samples that passed; SSAA: the sample itself).
@@ -462,7 +460,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             if (depth_aov) ts.depth[tile_index(x, y)] = 1.0f / t.inv_w.at(dx, dy);  // fragment_aovs' w
           } else {
             fragment_aovs(fc, full, x, y, depth_at(x, y));
-            ts.dx[n] = dx, ts.dy[n] = dy, px[n] = x, py[n] = y;
+            ts.pt.dx[n] = dx, ts.pt.dy[n] = dy, px[n] = x, py[n] = y;
             ++n;
           }
         } else {
@@ -482,7 +480,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
     sb.mode = o.shading;
     sb.perspective = fc.perspective;
     sb.lighting = &fc.lighting;
-    shade_batch(sb, ts.dx, ts.dy, n, ts.rgba);
+    shade_batch(sb, ts.pt.dx, ts.pt.dy, n, ts.rgba);
     for (int i = 0; i < n; ++i) std::memcpy(color_at(px[i], py[i]), &ts.rgba[i], 4);
   };
 
@@ -673,43 +671,32 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             int n = 0;
             for (uint64_t m = pass; m; m &= m - 1, ++n) {
               const int p = std::countr_zero(m);
-              ts.dx[n] = offset_x(full, x0 + p % kBlockSize);
-              ts.dy[n] = offset_y(full, y0 + p / kBlockSize);
+              ts.pt.dx[n] = offset_x(full, x0 + p % kBlockSize);
+              ts.pt.dy[n] = offset_y(full, y0 + p / kBlockSize);
             }
-            shade_batch(sb, ts.dx, ts.dy, n, ts.rgba);
+            shade_batch(sb, ts.pt.dx, ts.pt.dy, n, ts.rgba);
             scatter_colours(x0, y0, pass);
           } else if (textured) {
             write_ids(x0, y0, pass, t.id);
-            // uv at every pixel centre of the block (uv_at's arithmetic, which
-            // is also fragment_after_depth's q * w), then uv_frame's quad
-            // differences: the block is 8-aligned, so each 2x2 quad lies in it.
-            block_uv(&full.var[kVarUv].v0, &full.var[kVarUv + 1].v0, &full.inv_w.v0, args.fx, args.fy,
-                     fc.perspective, ts.block_u, ts.block_v);
-            int n = 0;
-            for (uint64_t m = pass; m; m &= m - 1, ++n) {
-              const int p = std::countr_zero(m);
-              const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
-              fragment_aovs(fc, full, x, y, depth_at(x, y));
-              ts.dx[n] = offset_x(full, x);
-              ts.dy[n] = offset_y(full, y);
-              const int q = p & ~(kBlockSize + 1);  // the quad's top-left pixel
-              ts.u[n] = ts.block_u[p];
-              ts.v[n] = ts.block_v[p];
-              ts.dudx[n] = ts.block_u[q + 1] - ts.block_u[q];
-              ts.dvdx[n] = ts.block_v[q + 1] - ts.block_v[q];
-              ts.dudy[n] = ts.block_u[q + kBlockSize] - ts.block_u[q];
-              ts.dvdy[n] = ts.block_v[q + kBlockSize] - ts.block_v[q];
+            const int n = block_texture_points(&full.var[kVarUv].v0, &full.var[kVarUv + 1].v0, &full.inv_w.v0,
+                                               args.fx, args.fy, fc.perspective, pass, ts.pt);
+            if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
+              for (uint64_t m = pass; m; m &= m - 1) {
+                const int p = std::countr_zero(m);
+                const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
+                fragment_aovs(fc, full, x, y, depth_at(x, y));
+              }
             }
             counters.shaded += uint64_t(n);
-            sample_batch(*mat.base_color.texture, mat.base_color.sampler, n, ts.u, ts.v, ts.dudx, ts.dvdx, ts.dudy,
-                         ts.dvdy, ts.r, ts.g, ts.b, ts.a);
+            sample_batch(*mat.base_color.texture, mat.base_color.sampler, n, ts.pt.u, ts.pt.v, ts.pt.dudx, ts.pt.dvdx, ts.pt.dudy,
+                         ts.pt.dvdy, ts.r, ts.g, ts.b, ts.a);
             ShadeBatch tb = sb;
             tb.constant_state = 0;  // textured: its own answer
             tb.tex_r = ts.r;
             tb.tex_g = ts.g;
             tb.tex_b = ts.b;
             tb.tex_a = ts.a;
-            shade_batch(tb, ts.dx, ts.dy, n, ts.rgba);
+            shade_batch(tb, ts.pt.dx, ts.pt.dy, n, ts.rgba);
             scatter_colours(x0, y0, pass);
           } else {
             for (uint64_t m = pass; m; m &= m - 1) {
@@ -815,9 +802,9 @@ void msaa_block_batched(const FrameContext& fc, const SetupTriangle& t, const Sh
   auto flush = [&] {
     if (points == 0) return;
     if (sb.tex_r)
-      sample_batch(*mat.base_color.texture, mat.base_color.sampler, points, ts.u, ts.v, ts.dudx, ts.dvdx, ts.dudy,
-                   ts.dvdy, ts.r, ts.g, ts.b, ts.a);
-    shade_batch(sb, ts.dx, ts.dy, points, ts.rgba);
+      sample_batch(*mat.base_color.texture, mat.base_color.sampler, points, ts.pt.u, ts.pt.v, ts.pt.dudx, ts.pt.dvdx, ts.pt.dudy,
+                   ts.pt.dvdy, ts.r, ts.g, ts.b, ts.a);
+    shade_batch(sb, ts.pt.dx, ts.pt.dy, points, ts.rgba);
     for (int i = 0; i < points; ++i)
       for (uint32_t m = ts.target_samples[i]; m; m &= m - 1)
         std::memcpy(ts.target[i] + 4 * __builtin_ctz(m), &ts.rgba[i], 4);
@@ -826,8 +813,8 @@ void msaa_block_batched(const FrameContext& fc, const SetupTriangle& t, const Sh
   // A shading point at offset (dx, dy) of pixel (x, y), whose colour goes
   // to samples `samples` of the pixel at `target`.
   auto add = [&](int x, int y, float dx, float dy, uint8_t* target, uint32_t samples) {
-    ts.dx[points] = dx;
-    ts.dy[points] = dy;
+    ts.pt.dx[points] = dx;
+    ts.pt.dy[points] = dy;
     ts.target[points] = target;
     ts.target_samples[points] = samples;
     if (sb.tex_r) {
@@ -836,12 +823,12 @@ void msaa_block_batched(const FrameContext& fc, const SetupTriangle& t, const Sh
       float qu = t.var[kVarUv].at(dx, dy), qv = t.var[kVarUv + 1].at(dx, dy);
       if (fc.perspective) qu *= w, qv *= w;
       const UvFrame f = shading_uv_frame(fc, t, x, y, glm::vec2(qu, qv));
-      ts.u[points] = f.uv.x;
-      ts.v[points] = f.uv.y;
-      ts.dudx[points] = f.dx.x;
-      ts.dvdx[points] = f.dx.y;
-      ts.dudy[points] = f.dy.x;
-      ts.dvdy[points] = f.dy.y;
+      ts.pt.u[points] = f.uv.x;
+      ts.pt.v[points] = f.uv.y;
+      ts.pt.dudx[points] = f.dx.x;
+      ts.pt.dvdx[points] = f.dx.y;
+      ts.pt.dudy[points] = f.dy.x;
+      ts.pt.dvdy[points] = f.dy.y;
     }
     if (++points == kBlockPixels) flush();
   };

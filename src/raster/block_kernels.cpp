@@ -173,14 +173,18 @@ void BlockReciprocal(float pv0, float pdvdx, float pdvdy, int32_t pfx, int32_t p
   }
 }
 
-void BlockUv(const float* up, const float* vp, const float* wp, int32_t pfx, int32_t pfy, bool perspective,
-             float* out_u, float* out_v) {
+int BlockTexturePoints(const float* up, const float* vp, const float* wp, int32_t pfx, int32_t pfy,
+                       bool perspective, uint64_t pass, TexturePoints* out) {
   const hn::ScalableTag<float> df;
   const hn::RebindToSigned<decltype(df)> di;
+  constexpr size_t kMax = hn::MaxLanes(df);
+  static_assert(kMax <= 8 || kMax == 16, "a vector is part of a row, or two rows");
   const size_t n = hn::Lanes(df);
   const auto scale = hn::Set(df, 1.0f / 256.0f);
   const auto one = hn::Set(df, 1.0f);
   const auto fx = hn::Set(di, pfx), fy = hn::Set(di, pfy), step = hn::Set(di, 256);
+  // uv at every pixel centre (the quads' helper pixels included).
+  HWY_ALIGN float bu[kBlockPixels], bv[kBlockPixels];
   for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
     const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(hn::Load(di, kLanes.column + v), step))), scale);
     const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(hn::Load(di, kLanes.row + v), step))), scale);
@@ -194,9 +198,62 @@ void BlockUv(const float* up, const float* vp, const float* wp, int32_t pfx, int
       u = hn::Mul(u, r);
       w = hn::Mul(w, r);
     }
-    hn::StoreU(u, df, out_u + v);
-    hn::StoreU(w, df, out_v + v);
+    hn::Store(u, df, bu + v);
+    hn::Store(w, df, bv + v);
   }
+  // Per vector: the quad derivatives, then the passing lanes compacted.
+  // Stores are whole vectors at `count`, which is at most the vector's
+  // first pixel, so they stay inside the 64 entries.
+  int count = 0;
+  const uint64_t vector_bits = (uint64_t{1} << n) - 1;
+  for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
+    const uint64_t bits = (pass >> v) & vector_bits;
+    if (bits == 0) continue;
+    // Quad (top-left q = p & ~9) values: e = at q, o = at q + 1, d = at q + 8.
+    struct Quad {
+      hn::Vec<decltype(df)> self, e, o, d;
+    };
+    auto quad = [&](auto d, const float* a) {
+      Quad r;
+#if HWY_TARGET == HWY_SCALAR  // one lane
+      const size_t q = v & ~size_t{kBlockSize + 1};
+      r.self = hn::Set(d, a[v]);
+      r.e = hn::Set(d, a[q]);
+      r.o = hn::Set(d, a[q + 1]);
+      r.d = hn::Set(d, a[q + kBlockSize]);
+#else
+      if constexpr (kMax == 16) {  // rows 2k and 2k + 1: one row of quads
+        r.self = hn::Load(d, a + v);
+        const auto top = hn::ConcatLowerLower(d, r.self, r.self);
+        r.e = hn::DupEven(top);
+        r.o = hn::DupOdd(top);
+        r.d = hn::DupEven(hn::ConcatUpperUpper(d, r.self, r.self));
+      } else {  // part of one row
+        const size_t column = v % kBlockSize, row = v / kBlockSize;
+        const float* top = a + (row & ~size_t{1}) * kBlockSize + column;
+        r.self = hn::Load(d, a + v);
+        const auto t = hn::LoadU(d, top);
+        r.e = hn::DupEven(t);
+        r.o = hn::DupOdd(t);
+        r.d = hn::DupEven(hn::LoadU(d, top + kBlockSize));
+      }
+#endif
+      return r;
+    };
+    const Quad qu = quad(df, bu), qv = quad(df, bv);
+    const auto m = bits_mask(df, bits);
+    auto put = [&](hn::Vec<decltype(df)> x, float* dst) { hn::StoreU(hn::Compress(x, m), df, dst + count); };
+    put(hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(hn::Load(di, kLanes.column + v), step))), scale), out->dx);
+    put(hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(hn::Load(di, kLanes.row + v), step))), scale), out->dy);
+    put(qu.self, out->u);
+    put(qv.self, out->v);
+    put(hn::Sub(qu.o, qu.e), out->dudx);
+    put(hn::Sub(qv.o, qv.e), out->dvdx);
+    put(hn::Sub(qu.d, qu.e), out->dudy);
+    put(hn::Sub(qv.d, qv.e), out->dvdy);
+    count += __builtin_popcountll(bits);
+  }
+  return count;
 }
 
 uint64_t CountCovered(const PixelEdgeFn* edges, int x0, int y0, int w, int h) {
@@ -251,7 +308,7 @@ HWY_EXPORT(BlockCoverage);
 HWY_EXPORT(BlockDepthTest);
 HWY_EXPORT(BlockDepthRange);
 HWY_EXPORT(BlockReciprocal);
-HWY_EXPORT(BlockUv);
+HWY_EXPORT(BlockTexturePoints);
 HWY_EXPORT(CountCovered);
 
 uint64_t count_covered(const PixelEdgeFn edges[3], int x0, int y0, int w, int h) {
@@ -259,9 +316,10 @@ uint64_t count_covered(const PixelEdgeFn edges[3], int x0, int y0, int w, int h)
   return HWY_DYNAMIC_DISPATCH(CountCovered)(edges, x0, y0, w, h);
 }
 
-void block_uv(const float u_plane[3], const float v_plane[3], const float w_plane[3], int32_t fx, int32_t fy,
-              bool perspective, float* u, float* v) {
-  HWY_DYNAMIC_DISPATCH(BlockUv)(u_plane, v_plane, w_plane, fx, fy, perspective, u, v);
+int block_texture_points(const float u_plane[3], const float v_plane[3], const float w_plane[3], int32_t fx,
+                         int32_t fy, bool perspective, uint64_t pass, TexturePoints& out) {
+  if (pass == 0) return 0;
+  return HWY_DYNAMIC_DISPATCH(BlockTexturePoints)(u_plane, v_plane, w_plane, fx, fy, perspective, pass, &out);
 }
 
 void block_reciprocal(float v0, float dvdx, float dvdy, int32_t fx, int32_t fy, uint64_t mask, float* out,

@@ -49,13 +49,25 @@ void block_depth_range(const float* z, float zrange[2]);
 void block_reciprocal(float v0, float dvdx, float dvdy, int32_t fx, int32_t fy, uint64_t mask, float* out,
                       size_t stride);
 
-// Texture coordinates at every pixel centre of the block: u = U(dx, dy) *
-// (1 / W(dx, dy)) with `perspective` (uv_at's arithmetic), else U(dx, dy);
-// the same for v; into u[0..63] and v[0..63] (any alignment). Offsets fx,
-// fy as in BlockDepth. Helper pixels outside the triangle included: the
-// 2x2 quad derivatives of uv_frame read them.
-void block_uv(const float u_plane[3], const float v_plane[3], const float w_plane[3], int32_t fx, int32_t fy,
-              bool perspective, float* u, float* v);
+// What the texture sampler and the batch shader need of a block's passing
+// pixels, compacted in bit order (entry i: the i-th set bit's pixel p).
+struct TexturePoints {
+  float dx[kBlockPixels], dy[kBlockPixels];  // offsets from snapped vertex 0, pixels
+  float u[kBlockPixels], v[kBlockPixels];    // uv at the pixel centre
+  // uv_frame's quad differences (the block is 8-aligned, so each 2x2 quad
+  // lies in it): d/dx = uv(q + 1) - uv(q), d/dy = uv(q + 8) - uv(q), q = p & ~9
+  // the quad's top-left pixel.
+  float dudx[kBlockPixels], dvdx[kBlockPixels], dudy[kBlockPixels], dvdy[kBlockPixels];
+};
+
+// The texture inputs of the pixels `pass` of the block into `out`; returns
+// their count. uv = U(dx, dy) * (1 / W(dx, dy)) with `perspective` (uv_at's
+// arithmetic, and fragment_after_depth's q * w), else U(dx, dy), at every
+// pixel centre (the quads' helper pixels outside the triangle included);
+// dx = float(fx + 256 column) / 256 (offset_x, exactly). Offsets fx, fy as
+// in BlockDepth.
+int block_texture_points(const float u_plane[3], const float v_plane[3], const float w_plane[3], int32_t fx,
+                         int32_t fy, bool perspective, uint64_t pass, TexturePoints& out);
 
 // One edge of a triangle over whole pixels: pixel (i, j) of the image is
 // inside iff e00 + a * i + b * j >= 0 (the fill rule's bias in e00).
