@@ -392,21 +392,23 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
     }
   };
   // ts.rgba[0..] (the batch shader's output, compacted) to the pixels `pass`.
-  // Row by row: a whole row is one copy.
+  // A whole row is one copy (dense blocks); otherwise pixel by pixel.
   auto scatter_colours = [&](int x0, int y0, uint64_t pass) {
     int n = 0;
-    for (int row = 0; row < kBlockSize; ++row) {
-      const uint32_t bits = uint32_t(pass >> (kBlockSize * row)) & 0xFFu;
-      if (bits == 0) continue;
-      uint8_t* dst = color_at(x0, y0 + row);
-      if (bits == 0xFFu) {
+    for (uint64_t m = pass; m;) {
+      const int p = std::countr_zero(m);
+      uint8_t* dst = color_at(x0 + p % kBlockSize, y0 + p / kBlockSize);
+      if (p % kBlockSize == 0 && ((m >> p) & 0xFFu) == 0xFFu) {
         std::memcpy(dst, &ts.rgba[n], 4 * kBlockSize);
         n += kBlockSize;
+        m &= ~(uint64_t{0xFF} << p);
         continue;
       }
-      for (uint32_t m = bits; m; m &= m - 1) std::memcpy(dst + 4 * std::countr_zero(m), &ts.rgba[n++], 4);
+      std::memcpy(dst, &ts.rgba[n++], 4);
+      m &= m - 1;
     }
   };
+
 
   std::fill(std::begin(ts.z), std::end(ts.z), clear);
   for (int b = 0; b < kBlocksPerTile; ++b) {
