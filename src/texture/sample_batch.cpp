@@ -242,10 +242,15 @@ struct LevelV {
 };
 
 // The OpenGL sizes max(1, floor(size / 2)) per level are max(1, size0 >> level).
+// The first floats come from a table lookup in a vector of them where the
+// levels fit in one (a 16-lane gather costs 16 loads), else a gather.
 HWY_INLINE LevelV LevelOf(DI di, const BatchTexture& t, VI level) {
   const VI one = hn::Set(di, 1);
-  return {hn::Max(hn::Set(di, t.width[0]) >> level, one),
-          hn::Max(hn::Set(di, t.height[0]) >> level, one), hn::GatherIndex(di, t.offset4, level)};
+  const VI off4 = t.levels <= int32_t(hn::Lanes(di))
+                      ? hn::TableLookupLanes(hn::LoadU(di, t.offset4), hn::IndicesFromVec(di, level))
+                      : hn::GatherIndex(di, t.offset4, level);
+  return {hn::Max(hn::Set(di, t.width[0]) >> level, one), hn::Max(hn::Set(di, t.height[0]) >> level, one),
+          off4};
 }
 
 HWY_INLINE LevelV Level0(DI di, const BatchTexture& t) {
@@ -346,8 +351,12 @@ HWY_INLINE V4 TrilinearSample(DF d, const BatchTexture& t, VF u, VF v, VF dudx, 
     n = hn::IfThenElse(hn::RebindMask(di, many), max_n, ceil_n);
     n = hn::IfThenElse(hn::RebindMask(di, lod_lanes), n, hn::Set(di, 1));
   }
-  const VF nf2 = hn::ConvertTo(d, hn::Mul(n, n));
-  const VF l = hn::Mul(hn::Set(d, 0.5f), Log2Fixed(d, hn::Div(major2, nf2)));
+  // major2 / (N * N); N = 1 everywhere without anisotropy, where the
+  // quotient is major2 itself (a NaN quotient's lanes are not minified, so
+  // its bits do not matter).
+  VF ratio = major2;
+  if (t.max_n > 1) ratio = hn::Div(major2, hn::ConvertTo(d, hn::Mul(n, n)));
+  const VF l = hn::Mul(hn::Set(d, 0.5f), Log2Fixed(d, ratio));
   // clamp_lambda: !(l > 0) -> 0, l > top -> top.
   const VF clamped =
       hn::IfThenElse(hn::Gt(l, hn::Zero(d)), hn::IfThenElse(hn::Gt(l, top), top, l), hn::Zero(d));
