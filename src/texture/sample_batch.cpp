@@ -206,12 +206,9 @@ HWY_INLINE hn::Vec<D> TexelBlocks(D d, const float* texels, const int32_t* idx, 
   }
 }
 
-HWY_INLINE V4 Fetch(DF d, const float* texels, VI idx4) {
-  constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
-  HWY_ALIGN int32_t idx[kMaxLanes];
-  hn::Store(idx4, DI(), idx);
-  const VF q[4] = {TexelBlocks(d, texels, idx, 0), TexelBlocks(d, texels, idx, 1),
-                   TexelBlocks(d, texels, idx, 2), TexelBlocks(d, texels, idx, 3)};
+// q[k]'s block b holds texel 4 b + k (4 floats r g b a): the 4 x 4
+// transpose inside each block gives r, g, b, a in lane order.
+HWY_INLINE V4 Transpose(DF d, const VF q[4]) {
   const hn::RepartitionToWide<DF> dd;
   const VF lo01 = hn::InterleaveLower(d, q[0], q[1]);  // r0 r1 g0 g1 per block
   const VF lo23 = hn::InterleaveLower(d, q[2], q[3]);
@@ -222,6 +219,47 @@ HWY_INLINE V4 Fetch(DF d, const float* texels, VI idx4) {
           hn::BitCast(d, hn::InterleaveUpper(dd, pairs(lo01), pairs(lo23))),
           hn::BitCast(d, hn::InterleaveLower(dd, pairs(hi01), pairs(hi23))),
           hn::BitCast(d, hn::InterleaveUpper(dd, pairs(hi01), pairs(hi23)))};
+}
+
+HWY_INLINE V4 Fetch(DF d, const float* texels, VI idx4) {
+  constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
+  HWY_ALIGN int32_t idx[kMaxLanes];
+  hn::Store(idx4, DI(), idx);
+  const VF q[4] = {TexelBlocks(d, texels, idx, 0), TexelBlocks(d, texels, idx, 1),
+                   TexelBlocks(d, texels, idx, 2), TexelBlocks(d, texels, idx, 3)};
+  return Transpose(d, q);
+}
+
+// Fetch of the texels at idx4 (left) and of their right neighbours, 4
+// floats on (right): each lane's pair is one 256-bit load where the
+// target has them (half the loads and index reads of two Fetches), split
+// into the blocks Transpose wants.
+HWY_INLINE void FetchPair(DF d, const float* texels, VI idx4, V4& left, V4& right) {
+  constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
+  HWY_ALIGN int32_t idx[kMaxLanes];
+  hn::Store(idx4, DI(), idx);
+  VF l[4], r[4];
+  for (size_t k = 0; k < 4; ++k) {
+    if constexpr (hn::MaxLanes(d) == 16) {
+      // a: pairs of lanes k and 8 + k; b: of 4 + k and 12 + k (each pair
+      // is two blocks: the texel, then its neighbour).
+      const hn::Half<DF> dh;
+      const VF a = hn::Combine(d, hn::LoadU(dh, texels + idx[8 + k]), hn::LoadU(dh, texels + idx[k]));
+      const VF b = hn::Combine(d, hn::LoadU(dh, texels + idx[12 + k]), hn::LoadU(dh, texels + idx[4 + k]));
+      l[k] = hn::OddEvenBlocks(hn::SwapAdjacentBlocks(b), a);  // texels k, 4 + k, 8 + k, 12 + k
+      r[k] = hn::OddEvenBlocks(b, hn::SwapAdjacentBlocks(a));  // their neighbours
+    } else if constexpr (hn::MaxLanes(d) == 8) {
+      const VF a = hn::LoadU(d, texels + idx[k]);      // lane k's pair
+      const VF b = hn::LoadU(d, texels + idx[4 + k]);  // lane 4 + k's
+      l[k] = hn::ConcatLowerLower(d, b, a);
+      r[k] = hn::ConcatUpperUpper(d, b, a);
+    } else {
+      l[k] = hn::LoadU(d, texels + idx[k]);
+      r[k] = hn::LoadU(d, texels + idx[k] + 4);
+    }
+  }
+  left = Transpose(d, l);
+  right = Transpose(d, r);
 }
 #endif
 
@@ -296,6 +334,16 @@ HWY_INLINE V4 Bilinear(DF d, const BatchTexture& t, const LevelV& l, VF ru, VF r
   const VI c1 = hn::ShiftLeft<2>(tu.i1);
   const VF one = hn::Set(d, 1.0f);
   const VF au = hn::Sub(one, tu.a);
+#if HWY_TARGET != HWY_SCALAR
+  // Every lane's second column the texel after its first (no wrap or
+  // clamp between them, the common case): the pairs come in one load.
+  if (hn::AllTrue(DI(), hn::Eq(c1, hn::Add(c0, hn::Set(DI(), 4))))) {
+    V4 t00, t10, t01, t11;
+    FetchPair(d, t.texels, hn::Add(row0, c0), t00, t10);
+    FetchPair(d, t.texels, hn::Add(row1, c0), t01, t11);
+    return Mix(Mix(t00, au, t10, tu.a), hn::Sub(one, tv.a), Mix(t01, au, t11, tu.a), tv.a);
+  }
+#endif
   const V4 top =
       Mix(Fetch(d, t.texels, hn::Add(row0, c0)), au, Fetch(d, t.texels, hn::Add(row0, c1)), tu.a);
   const V4 bottom =
