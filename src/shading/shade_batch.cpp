@@ -52,7 +52,9 @@ struct SrgbTables {
   static constexpr int kMaxEntries = 4096;
   bool one_gather = false;     // the table below is valid
   int32_t first = 0;           // bucket of entry 0; values below it encode to 0
-  int32_t entry[kMaxEntries];  // count | (offset - 1) << 8, offset 2^15 when no threshold
+  // count | (offset - 1) << 8, offset 2^15 when no threshold; zero beyond
+  // the last (a window of up to 16 entries may be read past it).
+  int32_t entry[kMaxEntries + 16] = {};
   // The general walk (one_gather false).
   const float* threshold = nullptr;  // 256 floats
   int32_t bucket[4097];
@@ -172,7 +174,19 @@ HWY_INLINE VI EncodeSrgb(DF d, const SrgbTables& t, VF x) {
   if (HWY_LIKELY(t.one_gather)) {
     const VI j = hn::Max(hn::Sub(hn::ShiftRight<SrgbTables::kShift>(bits), hn::Set(di, t.first)),
                          hn::Zero(di));
-    const VI e = hn::GatherIndex(di, t.entry, j);
+    // Neighbouring fragments have nearly the same colour: where every
+    // lane's entry is among the Lanes(d) around lane 0's, one load and a
+    // lane permutation read them (the same entries as the gather, which
+    // costs a load a lane).
+    const int32_t lanes = int32_t(hn::Lanes(di));
+    const int32_t j0 = std::max(hn::GetLane(j) - lanes / 2, 0);
+    const VI rel = hn::Sub(j, hn::Set(di, j0));
+    VI e;
+    if (hn::AllTrue(di, hn::And(hn::Gt(rel, hn::Set(di, -1)), hn::Lt(rel, hn::Set(di, lanes))))) {
+      e = hn::TableLookupLanes(hn::LoadU(di, t.entry + j0), hn::IndicesFromVec(di, rel));
+    } else {
+      e = hn::GatherIndex(di, t.entry, j);
+    }
     const VI offset = hn::And(bits, hn::Set(di, (1 << SrgbTables::kShift) - 1));
     const VI code = hn::And(e, hn::Set(di, 0xFF));
     return hn::Sub(code, hn::VecFromMask(di, hn::Gt(offset, hn::ShiftRight<8>(e))));  // true = -1
