@@ -328,6 +328,21 @@ HWY_INLINE void RunJob(const ListJob& job, const Shade& shade) {
     hn::StoreU(hn::BitCast(du, px), du, rgba + i);
   }
   if (i < n) {
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
+    // Masked loads and stores, which touch only the lanes below `rest`
+    // (masked-out lanes load as 0, the padding below): a short list was
+    // paying more for the copies through the stack (memcpy calls of a
+    // variable size) than for its shading.
+    const auto m = hn::FirstN(d, n - i);
+    VI px;
+    if constexpr (kTex) {
+      px = shade(d, hn::MaskedLoad(m, d, dx + i), hn::MaskedLoad(m, d, dy + i),
+                 TexV{hn::MaskedLoad(m, d, tr + i), hn::MaskedLoad(m, d, tg + i), hn::MaskedLoad(m, d, tb + i)});
+    } else {
+      px = shade(d, hn::MaskedLoad(m, d, dx + i), hn::MaskedLoad(m, d, dy + i), NoTex{});
+    }
+    hn::BlendedStore(hn::BitCast(du, px), hn::RebindMask(du, m), du, rgba + i);
+#else
     constexpr size_t kMax = hn::MaxLanes(DF());
     HWY_ALIGN float tx[kMax] = {};
     HWY_ALIGN float ty[kMax] = {};
@@ -350,6 +365,7 @@ HWY_INLINE void RunJob(const ListJob& job, const Shade& shade) {
     }
     hn::Store(hn::BitCast(du, px), du, out);
     std::memcpy(rgba + i, out, rest * sizeof(uint32_t));
+#endif
   }
 }
 

@@ -443,10 +443,14 @@ HWY_INLINE V4 TrilinearSample(DF d, const BatchTexture& t, VF u, VF v, VF dudx, 
   return Select(single_f, first, mean);
 }
 
-HWY_INLINE void SampleVector(DF d, const BatchTexture& t, const BatchPointers& p, size_t i) {
+// One vector of points: `load` reads lanes of an input array at i, `store`
+// writes lanes of an output array (whole vectors, or the masked tail).
+template <class Load, class Store>
+HWY_INLINE void SampleVector(DF d, const BatchTexture& t, const BatchPointers& p, size_t i, const Load& load,
+                             const Store& store) {
   const DI di;
-  const VF u = hn::LoadU(d, p.u + i);
-  const VF v = hn::LoadU(d, p.v + i);
+  const VF u = load(p.u + i);
+  const VF v = load(p.v + i);
   V4 c;
   switch (t.filter) {
     case TextureFilter::kNearest:
@@ -457,14 +461,19 @@ HWY_INLINE void SampleVector(DF d, const BatchTexture& t, const BatchPointers& p
       break;
     case TextureFilter::kTrilinear:
     default:
-      c = TrilinearSample(d, t, u, v, hn::LoadU(d, p.dudx + i), hn::LoadU(d, p.dvdx + i),
-                          hn::LoadU(d, p.dudy + i), hn::LoadU(d, p.dvdy + i));
+      c = TrilinearSample(d, t, u, v, load(p.dudx + i), load(p.dvdx + i), load(p.dudy + i), load(p.dvdy + i));
       break;
   }
-  hn::StoreU(c.r, d, p.r + i);
-  hn::StoreU(c.g, d, p.g + i);
-  hn::StoreU(c.b, d, p.b + i);
-  hn::StoreU(c.a, d, p.a + i);
+  store(c.r, p.r + i);
+  store(c.g, p.g + i);
+  store(c.b, p.b + i);
+  store(c.a, p.a + i);
+}
+
+HWY_INLINE void SampleVector(DF d, const BatchTexture& t, const BatchPointers& p, size_t i) {
+  SampleVector(
+      d, t, p, i, [&](const float* x) { return hn::LoadU(d, x); },
+      [&](VF x, float* out) { hn::StoreU(x, d, out); });
 }
 
 void SampleBatchTarget(const BatchTexture& t, const BatchPointers& p, size_t n) {
@@ -473,6 +482,15 @@ void SampleBatchTarget(const BatchTexture& t, const BatchPointers& p, size_t n) 
   size_t i = 0;
   for (; i + lanes <= n; i += lanes) SampleVector(d, t, p, i);
   if (i == n) return;
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
+  // The tail by masked loads and stores, which touch only its lanes (the
+  // others load as 0: uv = 0 and zero derivatives, valid inputs whose
+  // results are dropped), instead of copies through the stack.
+  const auto m = hn::FirstN(d, n - i);
+  SampleVector(
+      d, t, p, i, [&](const float* x) { return hn::MaskedLoad(m, d, x); },
+      [&](VF x, float* out) { hn::BlendedStore(x, m, d, out); });
+#else
   // The tail: through buffers of one whole vector, padded with uv = 0 and
   // zero derivatives (valid inputs whose results are dropped).
   constexpr size_t kMax = HWY_MAX_BYTES / sizeof(float);
@@ -504,6 +522,7 @@ void SampleBatchTarget(const BatchTexture& t, const BatchPointers& p, size_t n) 
     p.b[i + k] = out[2][k];
     p.a[i + k] = out[3][k];
   }
+#endif
 }
 
 }  // namespace catmull::detail::HWY_NAMESPACE
