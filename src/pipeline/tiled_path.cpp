@@ -409,7 +409,6 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
     }
   };
 
-
   std::fill(std::begin(ts.z), std::end(ts.z), clear);
   for (int b = 0; b < kBlocksPerTile; ++b) {
     const int bx = b % kTileBlocks, by = b / kTileBlocks;

@@ -183,11 +183,13 @@ int BlockTexturePoints(const float* up, const float* vp, const float* wp, int32_
   const auto scale = hn::Set(df, 1.0f / 256.0f);
   const auto one = hn::Set(df, 1.0f);
   const auto fx = hn::Set(di, pfx), fy = hn::Set(di, pfy), step = hn::Set(di, 256);
-  // uv at every pixel centre (the quads' helper pixels included).
-  HWY_ALIGN float bu[kBlockPixels], bv[kBlockPixels];
+  // Offsets and uv at every pixel centre (the quads' helper pixels included).
+  HWY_ALIGN float bdx[kBlockPixels], bdy[kBlockPixels], bu[kBlockPixels], bv[kBlockPixels];
   for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
     const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(hn::Load(di, kLanes.column + v), step))), scale);
     const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(hn::Load(di, kLanes.row + v), step))), scale);
+    hn::Store(dx, df, bdx + v);
+    hn::Store(dy, df, bdy + v);
     // Plane::at: (v0 + dvdx dx) + dvdy dy.
     auto at = [&](const float* pl) {
       return hn::Add(hn::Add(hn::Set(df, pl[0]), hn::Mul(hn::Set(df, pl[1]), dx)), hn::Mul(hn::Set(df, pl[2]), dy));
@@ -243,8 +245,8 @@ int BlockTexturePoints(const float* up, const float* vp, const float* wp, int32_
     const Quad qu = quad(df, bu), qv = quad(df, bv);
     const auto m = bits_mask(df, bits);
     auto put = [&](hn::Vec<decltype(df)> x, float* dst) { hn::StoreU(hn::Compress(x, m), df, dst + count); };
-    put(hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(hn::Load(di, kLanes.column + v), step))), scale), out->dx);
-    put(hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(hn::Load(di, kLanes.row + v), step))), scale), out->dy);
+    put(hn::Load(df, bdx + v), out->dx);
+    put(hn::Load(df, bdy + v), out->dy);
     put(qu.self, out->u);
     put(qv.self, out->v);
     put(hn::Sub(qu.o, qu.e), out->dudx);

@@ -329,8 +329,8 @@ HWY_INLINE void RunJob(const ListJob& job, const Shade& shade) {
   }
   if (i < n) {
 #if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
-    // Masked loads and stores, which touch only the lanes below `rest`
-    // (masked-out lanes load as 0, the padding below): a short list was
+    // Masked loads and stores, which touch only the tail's lanes (the
+    // others load as 0, the padding of the copies below): a short list was
     // paying more for the copies through the stack (memcpy calls of a
     // variable size) than for its shading.
     const auto m = hn::FirstN(d, n - i);
