@@ -109,9 +109,10 @@ struct RenderOptions {
   bool cull_single_sided = true;
   bool clip_far = true;             // false: no far plane (as with far = infinity)
   glm::vec4 background{0.05f, 0.05f, 0.05f, 1.0f};  // linear RGBA
-  // Positions are clip coordinates with w = 1: no camera, z is OpenGL NDC,
-  // depth standard unless kReversed is asked for explicitly (then the
-  // z-buffer stores (1 - z_ndc) / 2 and tests GREATER).
+  // Positions are clip coordinates with w = 1: no camera, z is OpenGL NDC.
+  // depth_mode applies as it does with a camera: kReversed (the default)
+  // makes the z-buffer store (1 - z_ndc) / 2 and test GREATER, kStandard
+  // (z_ndc + 1) / 2 and LESS; the depth AOV holds (z_ndc + 1) / 2 in both.
   bool ndc = false;
   int threads = 0;  // 0: all cores. The image never depends on it.
   std::vector<Light> lights = default_lights();  // kPbr only
