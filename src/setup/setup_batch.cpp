@@ -119,6 +119,24 @@ HWY_INLINE TriangleBox<D> triangle_box(D di, hn::Mask<D> swap, const Corners<D>&
   return t;
 }
 
+// setup_geometry's reading of area2's sign, in area2's lanes: zero is
+// degenerate; culled are back faces (area2 > 0) or front faces (area2 < 0),
+// as asked; clockwise on screen is (a, b, c) = (0, 1, 2), or (0, 2, 1)
+// (swap) when area2 < 0.
+template <class D>
+struct Orientation {
+  hn::Mask<D> degenerate, culled, swap;
+};
+
+template <class D>
+HWY_INLINE Orientation<D> orientation(D d, hn::Vec<D> area2, CullMode cull) {
+  const auto zero = hn::Zero(d);
+  const auto front = hn::Lt(area2, zero);
+  return {hn::Eq(area2, zero),
+          cull == CullMode::kBack ? hn::Gt(area2, zero) : cull == CullMode::kFront ? front : hn::FirstN(d, 0),
+          front};
+}
+
 // The outcome setup_geometry would give the first `count` lanes, in its
 // order: degenerate, culled, empty, kept (flagged lanes: not decided here).
 // Counts the decided ones; returns the bits of the others.
@@ -161,15 +179,9 @@ uint64_t TriageDouble(const TriageJob& job, bool consecutive, uint32_t i0, size_
     const auto area2 = hn::Sub(hn::Mul(to_d(hn::Sub(x1, x0)), to_d(hn::Sub(y2, y0))),
                                hn::Mul(to_d(hn::Sub(x2, x0)), to_d(hn::Sub(y1, y0))));
     const auto zero = hn::Zero(dd);
-    const auto degenerate = hn::Eq(area2, zero);
-    const auto back = hn::Gt(area2, zero);
-    // Culled: back faces (area2 > 0) or front faces (area2 < 0), as asked.
-    const auto culled = p.cull == CullMode::kBack    ? back
-                        : p.cull == CullMode::kFront ? hn::Lt(area2, zero)
-                                                     : hn::FirstN(dd, 0);
-    // Clockwise on screen: (a, b, c) = (0, 1, 2), or (0, 2, 1) when area2 < 0.
-    const auto swap = to_imask(hn::Lt(area2, zero));
-    const TriangleBox<std::remove_const_t<decltype(di)>> tb = triangle_box(di, swap, c, p);
+    const auto orient = orientation(dd, area2, p.cull);
+    const auto degenerate = orient.degenerate, culled = orient.culled;
+    const TriangleBox<std::remove_const_t<decltype(di)>> tb = triangle_box(di, to_imask(orient.swap), c, p);
     const auto bx = tb.bx, by = tb.by, cx = tb.cx, cy = tb.cy;
     const auto x_lo = tb.x_lo, x_hi = tb.x_hi, y_lo = tb.y_lo, y_hi = tb.y_hi;
     auto empty = tb.empty;
@@ -252,14 +264,9 @@ uint64_t TriageTriangles(const TriageJob& job) {
     }
     // setup_geometry: area2 = (x1 - x0)(y2 - y0) - (x2 - x0)(y1 - y0).
     const auto area2 = hn::Sub(hn::Mul(ex1, ey2), hn::Mul(ex2, ey1));
-    const auto degenerate = hn::Eq(area2, izero);
-    const auto back = hn::Gt(area2, izero);
-    const auto culled = p.cull == CullMode::kBack    ? back
-                        : p.cull == CullMode::kFront ? hn::Lt(area2, izero)
-                                                     : hn::FirstN(di, 0);
-    // Clockwise on screen: (a, b, c) = (0, 1, 2), or (0, 2, 1) when area2 < 0.
-    const auto swap = hn::Lt(area2, izero);
-    const TriangleBox<std::remove_const_t<decltype(di)>> tb = triangle_box(di, swap, c, p);
+    const auto orient = orientation(di, area2, p.cull);
+    const auto degenerate = orient.degenerate, culled = orient.culled;
+    const TriangleBox<std::remove_const_t<decltype(di)>> tb = triangle_box(di, orient.swap, c, p);
     const auto bx = tb.bx, by = tb.by, cx = tb.cx, cy = tb.cy;
     const auto x_lo = tb.x_lo, x_hi = tb.x_hi, y_lo = tb.y_lo, y_hi = tb.y_hi;
     auto empty = tb.empty;
