@@ -114,10 +114,14 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
     }
   });
 
-  // ---- clip and setup, chunk by chunk.
+  // ---- clip and setup, chunk by chunk, each thread taking the next chunk
+  // not yet taken (chunks differ in work, and so do the cores: a fixed
+  // deal left one thread idle for a third of the front end). Which thread
+  // sets up a chunk changes nothing in it.
   chunks_.resize(size_t(chunk_count));
-  pool.run(threads, [&](int k) {
-    for (int c = k; c < chunk_count; c += threads)
+  next_chunk_.store(0);
+  pool.run(threads, [&](int) {
+    for (int c = next_chunk_.fetch_add(1); c < chunk_count; c = next_chunk_.fetch_add(1))
       setup_chunk(f, chunks_[size_t(c)], split(nt, chunk_count, c), split(nt, chunk_count, c + 1));
   });
 }

@@ -5,6 +5,7 @@
 // thread count.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -112,6 +113,7 @@ class FrontEnd {
   std::vector<uint64_t> triangle_base_;
   std::vector<SetupParams> mesh_params_;
   std::vector<FrontEndChunk> chunks_;
+  std::atomic<int> next_chunk_{0};  // the next chunk a thread of run() takes
 };
 
 }  // namespace catmull::detail
