@@ -181,6 +181,13 @@ struct TiledPath::TileState {
   alignas(64) TexturePoints pt;
   float r[kBlockPixels], g[kBlockPixels], b[kBlockPixels], a[kBlockPixels];
   uint32_t rgba[kBlockPixels];
+  // A record's sparse blocks of batch-shaded samples, gathered over its
+  // blocks and shaded as one list (a small triangle's blocks hold a few
+  // samples each): offsets, the pixel in the tile, the colours.
+  static constexpr int kListCap = 4 * kBlockPixels;
+  alignas(64) float list_dx[kListCap], list_dy[kListCap];
+  uint32_t list_rgba[kListCap];
+  uint16_t list_pixel[kListCap];
   // MSAA batch shading: where each shading point's colour goes (its pixel's
   // first sample and the samples that passed; SSAA: the sample itself).
   uint8_t* target[kBlockPixels];
@@ -581,11 +588,20 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
       // The full record, read only once a sample is to be shaded.
       const SetupTriangle& full = full_triangle(ch, t);
       const bool need_full = shade || !fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty();
+      bool want_full = shade && (batch || textured) && t.index != kNoSetupTriangle;
       ShadeBatch sb;
       sb.tri = &full;
       sb.mode = o.shading;
       sb.perspective = fc.perspective;
       sb.lighting = &fc.lighting;
+      // The record's list of sparse samples (the blocks' pixels are
+      // disjoint and only this record writes them until it is done).
+      int list_n = 0;
+      auto flush_list = [&] {
+        shade_batch(sb, ts.list_dx, ts.list_dy, list_n, ts.list_rgba);
+        for (int i = 0; i < list_n; ++i) std::memcpy(ts.color + 4 * size_t(ts.list_pixel[i]), &ts.list_rgba[i], 4);
+        list_n = 0;
+      };
 
       // Each edge at the blocks' top-left pixels, stepped block by block
       // (exact int64), and its smallest and largest offset over a block.
@@ -625,6 +641,13 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
           uint64_t cover = ts.valid[b];
           if (crossing_count) cover &= block_coverage(crossing, crossing_count);
           if (cover == 0) continue;
+          if (want_full) {
+            // The record covers a sample: ask for the lines shading reads
+            // (the depth test runs while they come).
+            const char* base = reinterpret_cast<const char*>(&full);
+            for (int line = 0; line < 5; ++line) __builtin_prefetch(base + 64 * line);
+            want_full = false;
+          }
           counters.fragments += cover == ~uint64_t{0} ? uint64_t(kBlockPixels) : uint64_t(bit_count(cover));
           if (!fb.overdraw.empty()) {
             for (uint64_t m = cover; m; m &= m - 1) {
@@ -676,15 +699,16 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
               shade_block(sb, args.fx, args.fy, pass, color_at(x0, y0), 4 * size_t(kTileSize));
               continue;
             }
-            // Sparse: compact the samples into full vectors, then scatter.
-            int n = 0;
-            for (uint64_t m = pass; m; m &= m - 1, ++n) {
+            // Sparse: onto the record's list, shaded once its blocks are
+            // done (or the list is full).
+            if (list_n > TileState::kListCap - kBlockPixels) flush_list();
+            for (uint64_t m = pass; m; m &= m - 1, ++list_n) {
               const int p = std::countr_zero(m);
-              ts.pt.dx[n] = offset_x(full, x0 + p % kBlockSize);
-              ts.pt.dy[n] = offset_y(full, y0 + p / kBlockSize);
+              const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
+              ts.list_dx[list_n] = float(sample_fixed(x) - t.x[0]) * (1.0f / kSubpixelScale);  // offset_x
+              ts.list_dy[list_n] = float(sample_fixed(y) - t.y[0]) * (1.0f / kSubpixelScale);
+              ts.list_pixel[list_n] = uint16_t(tile_index(x, y));
             }
-            shade_batch(sb, ts.pt.dx, ts.pt.dy, n, ts.rgba);
-            scatter_colours(x0, y0, pass);
           } else if (textured) {
             write_ids(x0, y0, pass, t.id);
             const int n = block_texture_points(&full.var[kVarUv].v0, &full.var[kVarUv + 1].v0, &full.inv_w.v0,
@@ -723,6 +747,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
           }
         }
       }
+      if (list_n) flush_list();
     }
   }
 
