@@ -176,18 +176,18 @@ struct TiledPath::TileState {
   uint64_t valid[kBlocksPerTile];
   float tile_min = 0.0f, tile_max = 0.0f;
   bool range_dirty = false;
-  // Batch scratch: one block's passing samples, compacted (their offsets,
-  // and the texture inputs of textured ones), and the base colours sampled.
-  alignas(64) TexturePoints pt;
-  float r[kBlockPixels], g[kBlockPixels], b[kBlockPixels], a[kBlockPixels];
-  uint32_t rgba[kBlockPixels];
-  // A record's sparse blocks of batch-shaded samples, gathered over its
-  // blocks and shaded as one list (a small triangle's blocks hold a few
-  // samples each): offsets, the pixel in the tile, the colours.
-  static constexpr int kListCap = 4 * kBlockPixels;
-  alignas(64) float list_dx[kListCap], list_dy[kListCap];
-  uint32_t list_rgba[kListCap];
+  // Batch scratch: samples to shade as one batch, compacted (their
+  // offsets, and the texture inputs of textured ones), the base colours
+  // sampled and the colours shaded. raster_tile keeps a record's list
+  // here: the samples of its batch-shaded blocks (sparse ones, or every
+  // textured one) over several blocks (a small triangle's blocks hold a
+  // few samples each), with the pixel in the tile each goes to. The
+  // colours first, apart from the inputs (measured a little faster).
+  static constexpr int kListCap = TexturePoints::kCapacity;
+  alignas(64) uint32_t rgba[kListCap];
   uint16_t list_pixel[kListCap];
+  alignas(64) TexturePoints pt;
+  float r[kListCap], g[kListCap], b[kListCap], a[kListCap];
   // MSAA batch shading: where each shading point's colour goes (its pixel's
   // first sample and the samples that passed; SSAA: the sample itself).
   uint8_t* target[kBlockPixels];
@@ -398,23 +398,6 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
       ts.id[tile_index(x0 + p % kBlockSize, y0 + p / kBlockSize)] = id;
     }
   };
-  // ts.rgba[0..] (the batch shader's output, compacted) to the pixels `pass`.
-  // A whole row is one copy (dense blocks); otherwise pixel by pixel.
-  auto scatter_colours = [&](int x0, int y0, uint64_t pass) {
-    int n = 0;
-    for (uint64_t m = pass; m;) {
-      const int p = std::countr_zero(m);
-      uint8_t* dst = color_at(x0 + p % kBlockSize, y0 + p / kBlockSize);
-      if (p % kBlockSize == 0 && ((m >> p) & 0xFFu) == 0xFFu) {
-        std::memcpy(dst, &ts.rgba[n], 4 * kBlockSize);
-        n += kBlockSize;
-        m &= ~(uint64_t{0xFF} << p);
-        continue;
-      }
-      std::memcpy(dst, &ts.rgba[n++], 4);
-      m &= m - 1;
-    }
-  };
 
   std::fill(std::begin(ts.z), std::end(ts.z), clear);
   for (int b = 0; b < kBlocksPerTile; ++b) {
@@ -594,13 +577,31 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
       sb.mode = o.shading;
       sb.perspective = fc.perspective;
       sb.lighting = &fc.lighting;
-      // The record's list of sparse samples (the blocks' pixels are
-      // disjoint and only this record writes them until it is done).
+      // The record's list (TileState::pt): its blocks' pixels are disjoint
+      // and no other record writes them before it is done.
       int list_n = 0;
       auto flush_list = [&] {
-        shade_batch(sb, ts.list_dx, ts.list_dy, list_n, ts.list_rgba);
-        for (int i = 0; i < list_n; ++i) std::memcpy(ts.color + 4 * size_t(ts.list_pixel[i]), &ts.list_rgba[i], 4);
+        if (textured) {
+          sample_batch(*mat.base_color.texture, mat.base_color.sampler, list_n, ts.pt.u, ts.pt.v, ts.pt.dudx,
+                       ts.pt.dvdx, ts.pt.dudy, ts.pt.dvdy, ts.r, ts.g, ts.b, ts.a);
+          ShadeBatch tb = sb;
+          tb.constant_state = 0;  // textured: its own answer
+          tb.tex_r = ts.r;
+          tb.tex_g = ts.g;
+          tb.tex_b = ts.b;
+          tb.tex_a = ts.a;
+          shade_batch(tb, ts.pt.dx, ts.pt.dy, list_n, ts.rgba);
+        } else {
+          shade_batch(sb, ts.pt.dx, ts.pt.dy, list_n, ts.rgba);
+        }
+        for (int i = 0; i < list_n; ++i) std::memcpy(ts.color + 4 * size_t(ts.list_pixel[i]), &ts.rgba[i], 4);
         list_n = 0;
+      };
+      auto list_pixels = [&](int x0, int y0, uint64_t pass) {
+        for (uint64_t m = pass; m; m &= m - 1, ++list_n) {
+          const int p = std::countr_zero(m);
+          ts.list_pixel[list_n] = uint16_t(tile_index(x0 + p % kBlockSize, y0 + p / kBlockSize));
+        }
       };
 
       // Each edge at the blocks' top-left pixels, stepped block by block
@@ -705,14 +706,16 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             for (uint64_t m = pass; m; m &= m - 1, ++list_n) {
               const int p = std::countr_zero(m);
               const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
-              ts.list_dx[list_n] = float(sample_fixed(x) - t.x[0]) * (1.0f / kSubpixelScale);  // offset_x
-              ts.list_dy[list_n] = float(sample_fixed(y) - t.y[0]) * (1.0f / kSubpixelScale);
+              ts.pt.dx[list_n] = float(sample_fixed(x) - t.x[0]) * (1.0f / kSubpixelScale);  // offset_x
+              ts.pt.dy[list_n] = float(sample_fixed(y) - t.y[0]) * (1.0f / kSubpixelScale);
               ts.list_pixel[list_n] = uint16_t(tile_index(x, y));
             }
           } else if (textured) {
             write_ids(x0, y0, pass, t.id);
+            if (list_n > TileState::kListCap - kBlockPixels) flush_list();
             const int n = block_texture_points(&full.var[kVarUv].v0, &full.var[kVarUv + 1].v0, &full.inv_w.v0,
-                                               args.fx, args.fy, fc.perspective, pass, ts.pt);
+                                               args.fx, args.fy, fc.perspective, pass, ts.pt, list_n);
+            list_pixels(x0, y0, pass);
             if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
               for (uint64_t m = pass; m; m &= m - 1) {
                 const int p = std::countr_zero(m);
@@ -721,16 +724,6 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
               }
             }
             counters.shaded += uint64_t(n);
-            sample_batch(*mat.base_color.texture, mat.base_color.sampler, n, ts.pt.u, ts.pt.v, ts.pt.dudx, ts.pt.dvdx, ts.pt.dudy,
-                         ts.pt.dvdy, ts.r, ts.g, ts.b, ts.a);
-            ShadeBatch tb = sb;
-            tb.constant_state = 0;  // textured: its own answer
-            tb.tex_r = ts.r;
-            tb.tex_g = ts.g;
-            tb.tex_b = ts.b;
-            tb.tex_a = ts.a;
-            shade_batch(tb, ts.pt.dx, ts.pt.dy, n, ts.rgba);
-            scatter_colours(x0, y0, pass);
           } else {
             for (uint64_t m = pass; m; m &= m - 1) {
               const int p = std::countr_zero(m);

@@ -174,7 +174,7 @@ void BlockReciprocal(float pv0, float pdvdx, float pdvdy, int32_t pfx, int32_t p
 }
 
 int BlockTexturePoints(const float* up, const float* vp, const float* wp, int32_t pfx, int32_t pfy,
-                       bool perspective, uint64_t pass, TexturePoints* out) {
+                       bool perspective, uint64_t pass, TexturePoints* out, int first) {
   const hn::ScalableTag<float> df;
   const hn::RebindToSigned<decltype(df)> di;
   constexpr size_t kMax = hn::MaxLanes(df);
@@ -205,8 +205,8 @@ int BlockTexturePoints(const float* up, const float* vp, const float* wp, int32_
   }
   // Per vector: the quad derivatives, then the passing lanes compacted.
   // Stores are whole vectors at `count`, which is at most the vector's
-  // first pixel, so they stay inside the 64 entries.
-  int count = 0;
+  // first pixel, so they stay inside the 64 entries from `first`.
+  int count = first;
   const uint64_t vector_bits = (uint64_t{1} << n) - 1;
   for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
     const uint64_t bits = (pass >> v) & vector_bits;
@@ -255,7 +255,7 @@ int BlockTexturePoints(const float* up, const float* vp, const float* wp, int32_
     put(hn::Sub(qv.d, qv.e), out->dvdy);
     count += __builtin_popcountll(bits);
   }
-  return count;
+  return count - first;
 }
 
 uint64_t CountCovered(const PixelEdgeFn* edges, int x0, int y0, int w, int h) {
@@ -319,9 +319,9 @@ uint64_t count_covered(const PixelEdgeFn edges[3], int x0, int y0, int w, int h)
 }
 
 int block_texture_points(const float u_plane[3], const float v_plane[3], const float w_plane[3], int32_t fx,
-                         int32_t fy, bool perspective, uint64_t pass, TexturePoints& out) {
+                         int32_t fy, bool perspective, uint64_t pass, TexturePoints& out, int at) {
   if (pass == 0) return 0;
-  return HWY_DYNAMIC_DISPATCH(BlockTexturePoints)(u_plane, v_plane, w_plane, fx, fy, perspective, pass, &out);
+  return HWY_DYNAMIC_DISPATCH(BlockTexturePoints)(u_plane, v_plane, w_plane, fx, fy, perspective, pass, &out, at);
 }
 
 void block_reciprocal(float v0, float dvdx, float dvdy, int32_t fx, int32_t fy, uint64_t mask, float* out,

@@ -51,23 +51,27 @@ void block_reciprocal(float v0, float dvdx, float dvdy, int32_t fx, int32_t fy, 
 
 // What the texture sampler and the batch shader need of a block's passing
 // pixels, compacted in bit order (entry i: the i-th set bit's pixel p).
+// Room for the points of several blocks (a list of them, one block after
+// another).
 struct TexturePoints {
-  float dx[kBlockPixels], dy[kBlockPixels];  // offsets from snapped vertex 0, pixels
-  float u[kBlockPixels], v[kBlockPixels];    // uv at the pixel centre
+  static constexpr int kCapacity = 4 * kBlockPixels;
+  float dx[kCapacity], dy[kCapacity];  // offsets from snapped vertex 0, pixels
+  float u[kCapacity], v[kCapacity];    // uv at the pixel centre
   // uv_frame's quad differences (the block is 8-aligned, so each 2x2 quad
   // lies in it): d/dx = uv(q + 1) - uv(q), d/dy = uv(q + 8) - uv(q), q = p & ~9
   // the quad's top-left pixel.
-  float dudx[kBlockPixels], dvdx[kBlockPixels], dudy[kBlockPixels], dvdy[kBlockPixels];
+  float dudx[kCapacity], dvdx[kCapacity], dudy[kCapacity], dvdy[kCapacity];
 };
 
-// The texture inputs of the pixels `pass` of the block into `out`; returns
-// their count. uv = U(dx, dy) * (1 / W(dx, dy)) with `perspective` (uv_at's
+// The texture inputs of the pixels `pass` of the block into `out` from
+// entry `at` on (at <= kCapacity - kBlockPixels: the entries up to
+// at + kBlockPixels may be written); returns their count. uv = U(dx, dy) * (1 / W(dx, dy)) with `perspective` (uv_at's
 // arithmetic, and fragment_after_depth's q * w), else U(dx, dy), at every
 // pixel centre (the quads' helper pixels outside the triangle included);
 // dx = float(fx + 256 column) / 256 (offset_x, exactly). Offsets fx, fy as
 // in BlockDepth.
 int block_texture_points(const float u_plane[3], const float v_plane[3], const float w_plane[3], int32_t fx,
-                         int32_t fy, bool perspective, uint64_t pass, TexturePoints& out);
+                         int32_t fy, bool perspective, uint64_t pass, TexturePoints& out, int at = 0);
 
 // One edge of a triangle over whole pixels: pixel (i, j) of the image is
 // inside iff e00 + a * i + b * j >= 0 (the fill rule's bias in e00).

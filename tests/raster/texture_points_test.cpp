@@ -6,6 +6,7 @@
 // (fixed seed; empty, full, single-pixel, one-row and random masks).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <cstring>
@@ -100,17 +101,22 @@ TEST(BlockTexturePoints, EqualsTheScalarArithmeticOnEveryTarget) {
     for (size_t i = 0; i < cases.size(); ++i) {
       const Case& c = cases[i];
       const Expected want = scalar(c.up, c.vp, c.wp, c.fx, c.fy, c.perspective, c.pass);
-      TexturePoints got;
-      const int n = block_texture_points(c.up, c.vp, c.wp, c.fx, c.fy, c.perspective, c.pass, got);
+      // At the start of the arrays, and appended to a list (entry `at` on:
+      // the entries before it keep their values).
+      const int at = int(i % 3) * 61;  // 0, 61, 122: up to kCapacity - 64
+      static TexturePoints got;
+      const float* g[8] = {got.dx, got.dy, got.u, got.v, got.dudx, got.dvdx, got.dudy, got.dvdy};
+      for (int a = 0; a < 8; ++a) std::fill_n(const_cast<float*>(g[a]), at, -7.0f);
+      const int n = block_texture_points(c.up, c.vp, c.wp, c.fx, c.fy, c.perspective, c.pass, got, at);
       ASSERT_EQ(n, want.count) << target << " case " << i;
-      for (int k = 0; k < n; ++k) {
-        const float* g[8] = {got.dx, got.dy, got.u, got.v, got.dudx, got.dvdx, got.dudy, got.dvdy};
-        const float* w[8] = {want.pt.dx, want.pt.dy, want.pt.u, want.pt.v,
-                             want.pt.dudx, want.pt.dvdx, want.pt.dudy, want.pt.dvdy};
-        for (int a = 0; a < 8; ++a)
-          ASSERT_TRUE(same_bits(g[a][k], w[a][k]))
-              << target << " case " << i << " entry " << k << " array " << a << ": " << g[a][k] << " vs "
-              << w[a][k];
+      const float* w[8] = {want.pt.dx, want.pt.dy, want.pt.u, want.pt.v,
+                           want.pt.dudx, want.pt.dvdx, want.pt.dudy, want.pt.dvdy};
+      for (int a = 0; a < 8; ++a) {
+        for (int k = 0; k < at; ++k) ASSERT_EQ(g[a][k], -7.0f) << target << " case " << i << " before " << at;
+        for (int k = 0; k < n; ++k)
+          ASSERT_TRUE(same_bits(g[a][at + k], w[a][k]))
+              << target << " case " << i << " entry " << k << " at " << at << " array " << a << ": "
+              << g[a][at + k] << " vs " << w[a][k];
       }
     }
     TexturePoints unused;
