@@ -178,13 +178,23 @@ struct TiledPath::TileState {
   bool range_dirty = false;
   // Batch scratch: samples to shade as one batch, compacted (their
   // offsets, and the texture inputs of textured ones), the base colours
-  // sampled and the colours shaded. raster_tile keeps a record's list
-  // here: the samples of its batch-shaded blocks (sparse ones, or every
-  // textured one) over several blocks (a small triangle's blocks hold a
-  // few samples each), with the pixel in the tile each goes to. The
-  // colours first, apart from the inputs (measured a little faster).
+  // sampled and the colours shaded. raster_tile keeps a record's list of
+  // samples here, gathered over its blocks (a small triangle's blocks hold
+  // a few samples each) and shaded as one batch:
+  // - a textured record's blocks in pt, r..a and rgba, with each block's
+  //   place (list_block);
+  // - the others' sparse blocks in list_dx, list_dy and list_rgba, with
+  //   each sample's pixel in the tile (list_pixel): kept apart from pt
+  //   and rgba, and scattered pixel by pixel, both measured faster there.
   static constexpr int kListCap = TexturePoints::kCapacity;
   alignas(64) uint32_t rgba[kListCap];
+  struct ListBlock {
+    uint64_t pass;  // its samples on the list, in bit order
+    int x0, y0;     // the block's top-left pixel (image coordinates)
+  };
+  ListBlock list_block[kListCap];
+  alignas(64) float list_dx[kListCap], list_dy[kListCap];
+  uint32_t list_rgba[kListCap];
   uint16_t list_pixel[kListCap];
   alignas(64) TexturePoints pt;
   float r[kListCap], g[kListCap], b[kListCap], a[kListCap];
@@ -577,11 +587,14 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
       sb.mode = o.shading;
       sb.perspective = fc.perspective;
       sb.lighting = &fc.lighting;
-      // The record's list (TileState::pt): its blocks' pixels are disjoint
-      // and no other record writes them before it is done.
-      int list_n = 0;
+      // The record's list (TileState): its blocks' pixels are disjoint and
+      // no other record writes them before it is done.
+      int list_n = 0, list_blocks = 0;  // samples, blocks
       auto flush_list = [&] {
-        if (textured) {
+        if (!textured) {
+          shade_batch(sb, ts.list_dx, ts.list_dy, list_n, ts.list_rgba);
+          for (int i = 0; i < list_n; ++i) std::memcpy(ts.color + 4 * size_t(ts.list_pixel[i]), &ts.list_rgba[i], 4);
+        } else {
           sample_batch(*mat.base_color.texture, mat.base_color.sampler, list_n, ts.pt.u, ts.pt.v, ts.pt.dudx,
                        ts.pt.dvdx, ts.pt.dudy, ts.pt.dvdy, ts.r, ts.g, ts.b, ts.a);
           ShadeBatch tb = sb;
@@ -591,17 +604,30 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
           tb.tex_b = ts.b;
           tb.tex_a = ts.a;
           shade_batch(tb, ts.pt.dx, ts.pt.dy, list_n, ts.rgba);
-        } else {
-          shade_batch(sb, ts.pt.dx, ts.pt.dy, list_n, ts.rgba);
+          // The colours to their blocks' pixels, a whole row in one copy.
+          int n = 0;
+          for (int k = 0; k < list_blocks; ++k) {
+            const TileState::ListBlock& lb = ts.list_block[k];
+            for (uint64_t m = lb.pass; m;) {
+              const int p = std::countr_zero(m);
+              uint8_t* dst = color_at(lb.x0 + p % kBlockSize, lb.y0 + p / kBlockSize);
+              if (p % kBlockSize == 0 && ((m >> p) & 0xFFu) == 0xFFu) {
+                std::memcpy(dst, &ts.rgba[n], 4 * kBlockSize);
+                n += kBlockSize;
+                m &= ~(uint64_t{0xFF} << p);
+                continue;
+              }
+              std::memcpy(dst, &ts.rgba[n++], 4);
+              m &= m - 1;
+            }
+          }
         }
-        for (int i = 0; i < list_n; ++i) std::memcpy(ts.color + 4 * size_t(ts.list_pixel[i]), &ts.rgba[i], 4);
         list_n = 0;
+        list_blocks = 0;
       };
-      auto list_pixels = [&](int x0, int y0, uint64_t pass) {
-        for (uint64_t m = pass; m; m &= m - 1, ++list_n) {
-          const int p = std::countr_zero(m);
-          ts.list_pixel[list_n] = uint16_t(tile_index(x0 + p % kBlockSize, y0 + p / kBlockSize));
-        }
+      auto list_block = [&](int x0, int y0, uint64_t pass, int count) {
+        ts.list_block[list_blocks++] = TileState::ListBlock{pass, x0, y0};
+        list_n += count;
       };
 
       // Each edge at the blocks' top-left pixels, stepped block by block
@@ -706,8 +732,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             for (uint64_t m = pass; m; m &= m - 1, ++list_n) {
               const int p = std::countr_zero(m);
               const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
-              ts.pt.dx[list_n] = float(sample_fixed(x) - t.x[0]) * (1.0f / kSubpixelScale);  // offset_x
-              ts.pt.dy[list_n] = float(sample_fixed(y) - t.y[0]) * (1.0f / kSubpixelScale);
+              ts.list_dx[list_n] = float(sample_fixed(x) - t.x[0]) * (1.0f / kSubpixelScale);  // offset_x
+              ts.list_dy[list_n] = float(sample_fixed(y) - t.y[0]) * (1.0f / kSubpixelScale);
               ts.list_pixel[list_n] = uint16_t(tile_index(x, y));
             }
           } else if (textured) {
@@ -715,7 +741,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             if (list_n > TileState::kListCap - kBlockPixels) flush_list();
             const int n = block_texture_points(&full.var[kVarUv].v0, &full.var[kVarUv + 1].v0, &full.inv_w.v0,
                                                args.fx, args.fy, fc.perspective, pass, ts.pt, list_n);
-            list_pixels(x0, y0, pass);
+            list_block(x0, y0, pass, n);
             if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
               for (uint64_t m = pass; m; m &= m - 1) {
                 const int p = std::countr_zero(m);

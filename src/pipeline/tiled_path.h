@@ -74,7 +74,7 @@ class TiledPath {
   void for_each_tile(int threads, ThreadPool& pool, Fn&& fn);
 
   // A record's bounding box (setup's, from its vertices).
-  SampleBox box_of(const BinRecord& r) const {
+  [[gnu::always_inline]] SampleBox box_of(const BinRecord& r) const {
     return sample_box(r.x, r.y, sample_lo_, sample_hi_, width_, height_);
   }
 

@@ -99,7 +99,8 @@ enum class SetupResult { kKept, kCulled, kDegenerate, kEmpty };
 struct SampleBox {
   int min_x, min_y, max_x, max_y;
 };
-inline SampleBox sample_box(const int32_t x[3], const int32_t y[3], int lo, int hi, int width, int height) {
+[[gnu::always_inline]] inline SampleBox sample_box(const int32_t x[3], const int32_t y[3], int lo, int hi, int width,
+                                                  int height) {
   const int64_t min_xf = std::min({x[0], x[1], x[2]}), max_xf = std::max({x[0], x[1], x[2]});
   const int64_t min_yf = std::min({y[0], y[1], y[2]}), max_yf = std::max({y[0], y[1], y[2]});
   constexpr int kBits = 8;
