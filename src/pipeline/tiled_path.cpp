@@ -630,6 +630,12 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
         list_n += count;
       };
 
+      // The record's depth range over its pixels in the tile, for the
+      // blocks' hierarchical Z: once per record (per block it cost about
+      // as much as the exact depth test it would save).
+      const DepthBounds record_bounds =
+          hiz ? depth_bounds(t, px_lo, py_lo, px_hi - px_lo, py_hi - py_lo) : DepthBounds{NAN, NAN};
+
       // Each edge at the blocks' top-left pixels, stepped block by block
       // (exact int64), and its smallest and largest offset over a block.
       int64_t e_row[3], step_x[3], step_y[3], off_min[3], off_max[3];
@@ -682,9 +688,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
               ++fb.overdraw[size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize)];
             }
           }
-          if (hiz && hiz_rejects(func, depth_bounds(t, x0, y0, kBlockSize - 1, kBlockSize - 1), ts.zmin[b],
-                                 ts.zmax[b]))
-            continue;
+          if (hiz && hiz_rejects(func, record_bounds, ts.zmin[b], ts.zmax[b])) continue;
 
           float* zb = ts.z + size_t(b) * kBlockPixels;
           BlockDepth args;
