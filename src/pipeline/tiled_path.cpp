@@ -409,7 +409,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
     }
   };
 
-  std::fill(std::begin(ts.z), std::end(ts.z), clear);
+  fill_floats(ts.z, std::size(ts.z), clear);  // (std::fill: 16-byte stores on baseline x86-64)
   for (int b = 0; b < kBlocksPerTile; ++b) {
     const int bx = b % kTileBlocks, by = b / kTileBlocks;
     const int cols = std::clamp(tw - bx * kBlockSize, 0, kBlockSize);

@@ -299,6 +299,15 @@ uint64_t CountCovered(const PixelEdgeFn* edges, int x0, int y0, int w, int h) {
   return uint64_t(hn::GetLane(hn::SumOfLanes(d, total)));
 }
 
+void FillFloats(float* dst, size_t n, float value) {
+  const hn::ScalableTag<float> d;
+  const size_t lanes = hn::Lanes(d);
+  const auto v = hn::Set(d, value);
+  size_t i = 0;
+  for (; i + lanes <= n; i += lanes) hn::Store(v, d, dst + i);
+  for (; i < n; ++i) dst[i] = value;
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace catmull::detail
 HWY_AFTER_NAMESPACE();
@@ -312,6 +321,9 @@ HWY_EXPORT(BlockDepthRange);
 HWY_EXPORT(BlockReciprocal);
 HWY_EXPORT(BlockTexturePoints);
 HWY_EXPORT(CountCovered);
+HWY_EXPORT(FillFloats);
+
+void fill_floats(float* dst, size_t n, float value) { HWY_DYNAMIC_DISPATCH(FillFloats)(dst, n, value); }
 
 uint64_t count_covered(const PixelEdgeFn edges[3], int x0, int y0, int w, int h) {
   if (w <= 0 || h <= 0) return 0;

@@ -43,6 +43,10 @@ uint64_t block_depth(const BlockDepth& args, uint64_t cover, float* z, float zra
 // Min and max of z[0..63] (64-byte aligned), NaN as in block_depth.
 void block_depth_range(const float* z, float zrange[2]);
 
+// dst[0..n) = value, in whole vectors (dst aligned to the widest vector:
+// the tile's depths, cleared per tile).
+void fill_floats(float* dst, size_t n, float value);
+
 // 1 / plane at every pixel of `mask` (the eye-depth AOV of a perspective
 // camera: w = 1 / (1/w)), into out + row * stride + column (floats), with
 // the block's offsets fx, fy as in BlockDepth. Plane::at's arithmetic.
