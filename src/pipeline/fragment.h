@@ -56,11 +56,14 @@ struct FrameContext {
   float derivative_scale = 1.0f;
 };
 
-// Sample offsets from snapped vertex 0, in pixels; exact (limits.h).
-inline float offset_x(const SetupTriangle& t, int x) {
+// Sample offsets from snapped vertex 0, in pixels; exact (limits.h). T: a
+// SetupTriangle, or the fast path's bin record of it (the same x, y).
+template <class T>
+inline float offset_x(const T& t, int x) {
   return float(sample_fixed(x) - t.x[0]) * (1.0f / kSubpixelScale);
 }
-inline float offset_y(const SetupTriangle& t, int y) {
+template <class T>
+inline float offset_y(const T& t, int y) {
   return float(sample_fixed(y) - t.y[0]) * (1.0f / kSubpixelScale);
 }
 

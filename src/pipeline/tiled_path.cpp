@@ -456,9 +456,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
         const int lx = x - tx0, ly = y - ty0;
         const int b = (ly / kBlockSize) * kTileBlocks + lx / kBlockSize;
         float* zslot = ts.z + size_t(b) * kBlockPixels + size_t((ly % kBlockSize) * kBlockSize + lx % kBlockSize);
-        // sample_depth and offset_x / offset_y, from the record.
-        const float dx = float(sample_fixed(x) - t.x[0]) * (1.0f / kSubpixelScale);
-        const float dy = float(sample_fixed(y) - t.y[0]) * (1.0f / kSubpixelScale);
+        // sample_depth, from the record.
+        const float dx = offset_x(t, x), dy = offset_y(t, y);
         const float z = std::clamp(t.depth.at(dx, dy) + t.depth_offset, 0.0f, 1.0f);
         if (!depth_passes(func, z, *zslot)) continue;
         if (record_only || batch) {
@@ -625,7 +624,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
         list_n = 0;
         list_blocks = 0;
       };
-      auto list_block = [&](int x0, int y0, uint64_t pass, int count) {
+      auto add_block = [&](int x0, int y0, uint64_t pass, int count) {
         ts.list_block[list_blocks++] = TileState::ListBlock{pass, x0, y0};
         list_n += count;
       };
@@ -736,8 +735,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             for (uint64_t m = pass; m; m &= m - 1, ++list_n) {
               const int p = std::countr_zero(m);
               const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
-              ts.list_dx[list_n] = float(sample_fixed(x) - t.x[0]) * (1.0f / kSubpixelScale);  // offset_x
-              ts.list_dy[list_n] = float(sample_fixed(y) - t.y[0]) * (1.0f / kSubpixelScale);
+              ts.list_dx[list_n] = offset_x(t, x);  // (the record's: in the cache already)
+              ts.list_dy[list_n] = offset_y(t, y);
               ts.list_pixel[list_n] = uint16_t(tile_index(x, y));
             }
           } else if (textured) {
@@ -745,7 +744,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             if (list_n > TileState::kListCap - kBlockPixels) flush_list();
             const int n = block_texture_points(&full.var[kVarUv].v0, &full.var[kVarUv + 1].v0, &full.inv_w.v0,
                                                args.fx, args.fy, fc.perspective, pass, ts.pt, list_n);
-            list_block(x0, y0, pass, n);
+            add_block(x0, y0, pass, n);
             if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
               for (uint64_t m = pass; m; m &= m - 1) {
                 const int p = std::countr_zero(m);

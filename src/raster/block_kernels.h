@@ -69,7 +69,8 @@ struct TexturePoints {
 
 // The texture inputs of the pixels `pass` of the block into `out` from
 // entry `at` on (at <= kCapacity - kBlockPixels: the entries up to
-// at + kBlockPixels may be written); returns their count. uv = U(dx, dy) * (1 / W(dx, dy)) with `perspective` (uv_at's
+// at + kBlockPixels may be written); returns their count. uv = U(dx, dy)
+// * (1 / W(dx, dy)) with `perspective` (uv_at's
 // arithmetic, and fragment_after_depth's q * w), else U(dx, dy), at every
 // pixel centre (the quads' helper pixels outside the triangle included);
 // dx = float(fx + 256 column) / 256 (offset_x, exactly). Offsets fx, fy as
