@@ -429,6 +429,22 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
   // The eye-depth AOV alone (no bary, no normal), perspective camera: SIMD.
   const bool simd_eye_depth = !fb.depth.empty() && fb.bary.empty() && fb.normal.empty() && !o.ndc && !fc.ortho;
 
+  // The batch shader's job for triangle `full` under the frame's shading.
+  auto batch_of = [&](const SetupTriangle& full) {
+    ShadeBatch sb;
+    sb.tri = &full;
+    sb.mode = o.shading;
+    sb.perspective = fc.perspective;
+    sb.lighting = &fc.lighting;
+    return sb;
+  };
+  // The untextured list's first n samples (ts.list_dx, list_dy: offsets;
+  // list_pixel: where each goes in the tile) shaded and written.
+  auto shade_list = [&](const ShadeBatch& sb, int n) {
+    shade_batch(sb, ts.list_dx, ts.list_dy, n, ts.list_rgba);
+    for (int i = 0; i < n; ++i) std::memcpy(ts.color + 4 * size_t(ts.list_pixel[i]), &ts.list_rgba[i], 4);
+  };
+
   // A tiny triangle's pixels [x_lo, x_hi] x [y_lo, y_hi] of this tile, one
   // by one: visibility rendering of an opaque material from the record
   // alone; the batch shader's materials with their passing pixels shaded
@@ -444,8 +460,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
     const bool batch = shade && opaque && can_shade_batch(o.shading) && !mat.base_color;
     const bool writes = o.depth_write && !mat.transparent;
     const SetupTriangle& full = full_triangle(ch, t);  // (a reference: read only when used)
-    int n = 0;  // batch: passing pixels so far
-    int px[kTinyPixels], py[kTinyPixels];
+    int n = 0;  // batch: passing pixels so far, on the untextured list
     for (int y = y_lo; y <= y_hi; ++y) {
       for (int x = x_lo; x <= x_hi; ++x) {
         if (e[0].e00 + e[0].a * x + e[0].b * y < 0 || e[1].e00 + e[1].a * x + e[1].b * y < 0 ||
@@ -468,7 +483,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
             if (depth_aov) ts.depth[tile_index(x, y)] = 1.0f / t.inv_w.at(dx, dy);  // fragment_aovs' w
           } else {
             fragment_aovs(fc, full, x, y, depth_at(x, y));
-            ts.pt.dx[n] = dx, ts.pt.dy[n] = dy, px[n] = x, py[n] = y;
+            ts.list_dx[n] = dx, ts.list_dy[n] = dy, ts.list_pixel[n] = uint16_t(tile_index(x, y));
             ++n;
           }
         } else {
@@ -482,14 +497,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
         }
       }
     }
-    if (n == 0) return;
-    ShadeBatch sb;
-    sb.tri = &full;
-    sb.mode = o.shading;
-    sb.perspective = fc.perspective;
-    sb.lighting = &fc.lighting;
-    shade_batch(sb, ts.pt.dx, ts.pt.dy, n, ts.rgba);
-    for (int i = 0; i < n; ++i) std::memcpy(color_at(px[i], py[i]), &ts.rgba[i], 4);
+    if (n > 0) shade_list(batch_of(full), n);
   };
 
   // The tile's records lie in one run per chunk, each a cache miss to
@@ -581,18 +589,13 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
       const SetupTriangle& full = full_triangle(ch, t);
       const bool need_full = shade || !fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty();
       bool want_full = shade && (batch || textured) && t.index != kNoSetupTriangle;
-      ShadeBatch sb;
-      sb.tri = &full;
-      sb.mode = o.shading;
-      sb.perspective = fc.perspective;
-      sb.lighting = &fc.lighting;
+      ShadeBatch sb = batch_of(full);
       // The record's list (TileState): its blocks' pixels are disjoint and
       // no other record writes them before it is done.
       int list_n = 0, list_blocks = 0;  // samples, blocks
       auto flush_list = [&] {
         if (!textured) {
-          shade_batch(sb, ts.list_dx, ts.list_dy, list_n, ts.list_rgba);
-          for (int i = 0; i < list_n; ++i) std::memcpy(ts.color + 4 * size_t(ts.list_pixel[i]), &ts.list_rgba[i], 4);
+          shade_list(sb, list_n);
         } else {
           sample_batch(*mat.base_color.texture, mat.base_color.sampler, list_n, ts.pt.u, ts.pt.v, ts.pt.dudx,
                        ts.pt.dvdx, ts.pt.dudy, ts.pt.dvdy, ts.r, ts.g, ts.b, ts.a);
