@@ -48,6 +48,7 @@ RenderStats FrontEnd::stats() const {
 }
 
 void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadPool& pool) {
+  frame_ = f;
   const Scene& scene = *f.scene;
   const RenderOptions& o = *f.options;
   vertex_base_.resize(scene.meshes.size() + 1);
@@ -126,8 +127,22 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
   });
 }
 
-void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_t first, uint64_t last) const {
-  const Scene& scene = *f.scene;
+// The planes of a triangle inside every clip plane that setup_geometry
+// kept (geo, swapped), into st: one function for setup_chunk and
+// setup_on_demand, so that both give the same bits.
+inline void set_up_inside(const SnappedVertex s[3], const TriangleGeometry& geo, bool swapped, const ClipVertex cv[3],
+                          const SetupParams& sp, uint32_t id, uint32_t mesh, const glm::vec4& flat_color,
+                          SetupTriangle& st) {
+  static_cast<TriangleGeometry&>(st) = geo;
+  const ClipVertex* v[3] = {&cv[0], &cv[1], &cv[2]};
+  setup_planes(s, v, swapped, sp, st);
+  st.id = id;
+  st.mesh = mesh;
+  st.flat_color = flat_color;
+}
+
+void FrontEnd::corner_varyings(const FrontEndFrame& f, size_t m, uint64_t t, bool inside, ClipVertex cv[3],
+                               glm::vec4& flat_color) const {
   const RenderOptions& o = *f.options;
   const Lighting& lighting = f.fc->lighting;
   const uint32_t mask = f.params.varying_mask;
@@ -137,6 +152,96 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
   // The face normal: for meshes without normals, and for flat and Gouraud
   // shading (which read it whatever the mesh has).
   const bool face_n_always = o.shading == Shading::kFlat || o.shading == Shading::kGouraud;
+  const Mesh& mesh = f.scene->meshes[m];
+  const uint32_t* idx = &mesh.indices[3 * t];
+  const glm::vec3* p[3] = {&mesh.positions[idx[0]], &mesh.positions[idx[1]], &mesh.positions[idx[2]]};
+  // Face normal (counter-clockwise front), for meshes without normals and
+  // for flat and Gouraud shading. With --ndc the space is NDC, where z
+  // points away from the viewer, so the same winding gives the opposite sign.
+  glm::vec3 face_n(0.0f);
+  if (face_n_always || (need_normal && mesh.normals.empty())) {
+    face_n = safe_normalize(glm::cross(*p[1] - *p[0], *p[2] - *p[0]));
+    if (o.ndc) face_n = -face_n;
+  }
+  for (int k = 0; k < 3; ++k) {
+    ClipVertex& c = cv[k];
+    if (!inside) {
+      // Only clipping reads the clip position (setup_planes has the
+      // snapped vertex), and it reads every varying slot.
+      c.clip = o.ndc ? glm::vec4(*p[k], 1.0f) : transform_to_clip(f.clip_from_world, *p[k]);  // the vertex stage's bits
+      std::fill(std::begin(c.var), std::end(c.var), 0.0f);
+    }
+    if (needs(kVarB1, 2)) {
+      c.var[kVarB1] = k == 1 ? 1.0f : 0.0f;
+      c.var[kVarB2] = k == 2 ? 1.0f : 0.0f;
+    }
+    const glm::vec3 n = need_normal ? (mesh.normals.empty() ? face_n : mesh.normals[idx[k]]) : glm::vec3(0.0f);
+    if (needs(kVarNormal, 3))
+      for (int i = 0; i < 3; ++i) c.var[kVarNormal + i] = n[i];
+    if (needs(kVarPosition, 3))
+      for (int i = 0; i < 3; ++i) c.var[kVarPosition + i] = (*p[k])[i];
+    if (need_color) {
+      const glm::vec4 base = corner_base(mesh, idx[k]);
+      glm::vec4 color = base;
+      if (o.shading == Shading::kGouraud) {
+        const glm::vec3 nn = safe_normalize(n);
+        const glm::vec3 v = lighting.view_dir(*p[k]);
+        // Per-vertex lighting cannot know the screen winding yet: face the
+        // normal towards the viewer as a back face's flip would.
+        const glm::vec3 nf = glm::dot(face_n, v) < 0.0f ? -nn : nn;
+        color = glm::vec4(blinn_phong(glm::vec3(base), nf, lighting.light_dir, v), base.a);
+      }
+      for (int i = 0; i < 4; ++i) c.var[kVarColor + i] = color[i];
+    }
+    if (needs(kVarUv, 2)) {
+      const glm::vec2 uv = mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[idx[k]];
+      c.var[kVarUv] = uv.x;
+      c.var[kVarUv + 1] = uv.y;
+    }
+    if (needs(kVarEyeDepth, 1)) c.var[kVarEyeDepth] = -transform_to_clip(f.eye_from_world, *p[k]).z;
+    if (needs(kVarTangent, 4)) {
+      const glm::vec4 tangent = mesh.tangents.empty() ? glm::vec4(0.0f) : mesh.tangents[idx[k]];
+      for (int i = 0; i < 4; ++i) c.var[kVarTangent + i] = tangent[i];
+    }
+  }
+  flat_color = glm::vec4(0.0f);
+  if (o.shading == Shading::kFlat) {
+    const glm::vec3 centroid = (*p[0] + *p[1] + *p[2]) / 3.0f;
+    const glm::vec4 base = (corner_base(mesh, idx[0]) + corner_base(mesh, idx[1]) +
+                            corner_base(mesh, idx[2])) / 3.0f;
+    const glm::vec3 v = lighting.view_dir(centroid);
+    const glm::vec3 n = glm::dot(face_n, v) < 0.0f ? -face_n : face_n;
+    flat_color = glm::vec4(blinn_phong(glm::vec3(base), n, lighting.light_dir, v), base.a);
+  }
+}
+
+void FrontEnd::setup_on_demand(const BinRecord& r, SetupTriangle& out) const {
+  const FrontEndFrame& f = frame_;
+  const size_t m = r.mesh;
+  const uint64_t t = uint64_t(r.id) - triangle_base_[m];
+  const uint32_t* idx = &f.scene->meshes[m].indices[3 * t];
+  // As setup_chunk's `process` found it (on the fast path, from the frame's
+  // vertex arrays: setup on demand leaves out meshes with their own vertex
+  // stage).
+  SnappedVertex s[3];
+  uint8_t oc = 0;
+  for (int k = 0; k < 3; ++k) {
+    const uint64_t slot = vertex_base_[m] + idx[k];
+    s[k] = vertices_.snapped(slot);
+    oc |= vertices_.outcode[slot];
+  }
+  TriangleGeometry geo;
+  bool swapped = false;
+  setup_geometry(s, mesh_params_[m], geo, swapped, f.simd && oc == 0);
+  ClipVertex cv[3];
+  glm::vec4 flat_color;
+  corner_varyings(f, m, t, true, cv, flat_color);
+  set_up_inside(s, geo, swapped, cv, mesh_params_[m], r.id, r.mesh, flat_color, out);
+}
+
+void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_t first, uint64_t last) const {
+  const Scene& scene = *f.scene;
+  const RenderOptions& o = *f.options;
 
   chunk.triangles.clear();
   chunk.transparent.clear();
@@ -151,17 +256,15 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
   // Triangle g of mesh m, one by one (the scalar front end), its corners'
   // vertex-stage output at vs[slot[0..2]].
   auto process = [&](uint64_t g, size_t m, const VertexSlots& vs, const uint64_t slot[3]) {
-    const Mesh& mesh = scene.meshes[m];
     const SetupParams& sp = mesh_params_[m];
+    const MaterialBinding& mat = f.fc->materials[m];
     // Where the mesh's set-up triangles go: transparent ones after the opaque.
     std::vector<SetupTriangle>& out =
-        f.fc->materials[m].transparent && o.transparency != Transparency::kUnsorted ? chunk.transparent
-                                                                                     : chunk.triangles;
+        mat.transparent && o.transparency != Transparency::kUnsorted ? chunk.transparent : chunk.triangles;
     const uint64_t t = g - triangle_base_[m];
-    const uint32_t* idx = &mesh.indices[3 * t];
+    const bool opaque = !mat.alpha_mask && !mat.transparent;
     // Visibility from the records alone (an opaque mesh: FrontEndFrame).
-    const bool record_only = f.records_only && &out == &chunk.triangles && !f.fc->materials[m].alpha_mask &&
-                             !f.fc->materials[m].transparent;
+    const bool record_only = f.records_only && opaque;
     // The fast path's bin record of a kept triangle, after `out` took it
     // (or, record_only, instead).
     auto keep = [&](const SetupTriangle& st, const std::vector<SetupTriangle>& list) {
@@ -184,6 +287,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
     // (A corner inside whose snapping failed makes the triangle degenerate
     // in setup_geometry.)
     const bool inside = ((oc[0] | oc[1] | oc[2]) & kOutcodePlanes) == 0;
+    const uint32_t id = uint32_t(g);
 
     // A triangle inside every clip plane is decided from its snapped
     // vertices before any varying is built: most small triangles end here.
@@ -208,80 +312,31 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
         ++stats.triangles_empty;
         return;
       }
+      // A record alone (visibility, or setup on demand): only the planes
+      // of depth and 1/w, and no corner varyings.
+      const bool on_demand = f.on_demand && opaque && !own_vertex_stage_[m];
+      if (record_only || on_demand) {
+        SetupTriangle local(geo);
+        SetupParams planes_only = sp;
+        planes_only.varying_mask = 0;
+        const ClipVertex* none[3] = {nullptr, nullptr, nullptr};  // (no varying read)
+        setup_planes(s, none, swapped, planes_only, local);
+        local.id = id;
+        local.mesh = uint32_t(m);
+        chunk.records.push_back(bin_record(local, record_only ? kNoSetupTriangle : kSetupOnDemand));
+        ++chunk.records_only;
+        return;
+      }
     }
 
     // The corners' varyings (only the slots the frame needs).
-    const glm::vec3* p[3] = {&mesh.positions[idx[0]], &mesh.positions[idx[1]], &mesh.positions[idx[2]]};
-    // Face normal (counter-clockwise front), for meshes without normals and
-    // for flat and Gouraud shading. With --ndc the space is NDC, where z
-    // points away from the viewer, so the same winding gives the opposite sign.
-    glm::vec3 face_n(0.0f);
-    if (face_n_always || (need_normal && mesh.normals.empty())) {
-      face_n = safe_normalize(glm::cross(*p[1] - *p[0], *p[2] - *p[0]));
-      if (o.ndc) face_n = -face_n;
-    }
     ClipVertex cv[3];
-    for (int k = 0; k < 3; ++k) {
-      ClipVertex& c = cv[k];
-      if (!inside) {
-        // Only clipping reads the clip position (setup_planes has the
-        // snapped vertex), and it reads every varying slot.
-        c.clip = o.ndc ? glm::vec4(*p[k], 1.0f) : transform_to_clip(f.clip_from_world, *p[k]);  // the vertex stage's bits
-        std::fill(std::begin(c.var), std::end(c.var), 0.0f);
-      }
-      if (needs(kVarB1, 2)) {
-        c.var[kVarB1] = k == 1 ? 1.0f : 0.0f;
-        c.var[kVarB2] = k == 2 ? 1.0f : 0.0f;
-      }
-      const glm::vec3 n = need_normal ? (mesh.normals.empty() ? face_n : mesh.normals[idx[k]]) : glm::vec3(0.0f);
-      if (needs(kVarNormal, 3))
-        for (int i = 0; i < 3; ++i) c.var[kVarNormal + i] = n[i];
-      if (needs(kVarPosition, 3))
-        for (int i = 0; i < 3; ++i) c.var[kVarPosition + i] = (*p[k])[i];
-      if (need_color) {
-        const glm::vec4 base = corner_base(mesh, idx[k]);
-        glm::vec4 color = base;
-        if (o.shading == Shading::kGouraud) {
-          const glm::vec3 nn = safe_normalize(n);
-          const glm::vec3 v = lighting.view_dir(*p[k]);
-          // Per-vertex lighting cannot know the screen winding yet: face the
-          // normal towards the viewer as a back face's flip would.
-          const glm::vec3 nf = glm::dot(face_n, v) < 0.0f ? -nn : nn;
-          color = glm::vec4(blinn_phong(glm::vec3(base), nf, lighting.light_dir, v), base.a);
-        }
-        for (int i = 0; i < 4; ++i) c.var[kVarColor + i] = color[i];
-      }
-      if (needs(kVarUv, 2)) {
-        const glm::vec2 uv = mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[idx[k]];
-        c.var[kVarUv] = uv.x;
-        c.var[kVarUv + 1] = uv.y;
-      }
-      if (needs(kVarEyeDepth, 1)) c.var[kVarEyeDepth] = -transform_to_clip(f.eye_from_world, *p[k]).z;
-      if (needs(kVarTangent, 4)) {
-        const glm::vec4 tangent = mesh.tangents.empty() ? glm::vec4(0.0f) : mesh.tangents[idx[k]];
-        for (int i = 0; i < 4; ++i) c.var[kVarTangent + i] = tangent[i];
-      }
-    }
-    glm::vec4 flat_color(0.0f);
-    if (o.shading == Shading::kFlat) {
-      const glm::vec3 centroid = (*p[0] + *p[1] + *p[2]) / 3.0f;
-      const glm::vec4 base = (corner_base(mesh, idx[0]) + corner_base(mesh, idx[1]) +
-                              corner_base(mesh, idx[2])) / 3.0f;
-      const glm::vec3 v = lighting.view_dir(centroid);
-      const glm::vec3 n = glm::dot(face_n, v) < 0.0f ? -face_n : face_n;
-      flat_color = glm::vec4(blinn_phong(glm::vec3(base), n, lighting.light_dir, v), base.a);
-    }
-    const uint32_t id = uint32_t(g);
+    glm::vec4 flat_color;
+    corner_varyings(f, m, t, inside, cv, flat_color);
 
     if (inside) {
-      SetupTriangle local;
-      SetupTriangle& st = record_only ? (local = SetupTriangle(geo)) : out.emplace_back(geo);
-      const ClipVertex* v[3] = {&cv[0], &cv[1], &cv[2]};
-      setup_planes(s, v, swapped, sp, st);
-      st.id = id;
-      st.mesh = uint32_t(m);
-      st.flat_color = flat_color;
-      keep(st, out);
+      set_up_inside(s, geo, swapped, cv, sp, id, uint32_t(m), flat_color, out.emplace_back());
+      keep(out.back(), out);
       return;
     }
 

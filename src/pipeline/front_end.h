@@ -33,12 +33,17 @@ struct BinRecord {
   Plane inv_w;  // for the eye-depth AOV of visibility rendering
   uint32_t id;
   uint32_t mesh;
-  uint32_t index;  // of the SetupTriangle in its chunk
+  uint32_t index;  // of the SetupTriangle in its chunk, or kNoSetupTriangle, kSetupOnDemand
 };
 static_assert(sizeof(BinRecord) == 64);
 
 // BinRecord::index of a triangle kept as a record alone.
 inline constexpr uint32_t kNoSetupTriangle = ~0u;
+// BinRecord::index of a triangle whose SetupTriangle is built when a sample
+// of it passes the depth test (FrontEnd::setup_on_demand).
+inline constexpr uint32_t kSetupOnDemand = ~0u - 1;
+// Whether a record's SetupTriangle is stored in its chunk's `triangles`.
+inline bool has_stored_triangle(const BinRecord& r) { return r.index < kSetupOnDemand; }
 
 inline BinRecord bin_record(const SetupTriangle& t, uint32_t index) {
   BinRecord r;
@@ -86,6 +91,14 @@ struct FrontEndFrame {
   // opaque mesh's triangles get a BinRecord (index kNoSetupTriangle) and
   // no SetupTriangle.
   bool records_only = false;
+  // Setup on demand (the fast path at one sample a pixel): an opaque
+  // mesh's triangle inside every clip plane gets a BinRecord (index
+  // kSetupOnDemand) and no SetupTriangle; the raster builds one with
+  // setup_on_demand once a sample of it passes the depth test. (The front
+  // end's SetupTriangle stores, 344 bytes a triangle, cost more than their
+  // arithmetic, and a third of a detailed model's kept triangles are
+  // hidden: this saves both.)
+  bool on_demand = false;
 };
 
 class FrontEnd {
@@ -97,8 +110,20 @@ class FrontEnd {
   std::vector<FrontEndChunk>& chunks() { return chunks_; }
   RenderStats stats() const;  // summed over the chunks
 
+  // The SetupTriangle of record r (index kSetupOnDemand) of the last run(),
+  // bit for bit what setup_chunk would have stored: the same vertex-stage
+  // output, setup_geometry, corner varyings and setup_planes. Safe on any
+  // thread until the next run().
+  void setup_on_demand(const BinRecord& r, SetupTriangle& out) const;
+
  private:
   void setup_chunk(const FrontEndFrame& frame, FrontEndChunk& chunk, uint64_t first, uint64_t last) const;
+  // Triangle t of mesh m: its corners' varyings (those the frame needs;
+  // with the clip positions too unless `inside`) and its flat colour.
+  void corner_varyings(const FrontEndFrame& frame, size_t m, uint64_t t, bool inside, ClipVertex cv[3],
+                       glm::vec4& flat_color) const;
+
+  FrontEndFrame frame_;  // run()'s, for setup_on_demand
 
   // Per vertex of the flattened scene, reused across frames: the vertex
   // stage's output (vertex_batch.h), one array a field, and vertices_

@@ -300,6 +300,9 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   // record-only cases).
   fe.records_only = fast && samples == 1 && options.shading == Shading::kNone && !(aovs & (kAovBary | kAovNormal)) &&
                     (!(aovs & kAovDepth) || (!options.ndc && !fc.ortho));
+  // Setup on demand for the other single-sample fast-path frames
+  // (FrontEndFrame::on_demand).
+  fe.on_demand = fast && samples == 1 && !fe.records_only;
   for (int s = 0; s < fc.samples; ++s) {
     fe.params.sample_lo = std::min({fe.params.sample_lo, fc.sample_x[s], fc.sample_y[s]});
     fe.params.sample_hi = std::max({fe.params.sample_hi, fc.sample_x[s], fc.sample_y[s]});
@@ -333,7 +336,7 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
     im.counters.assign(size_t(raster_threads), ThreadCounters{});
     im.tiled.bin(chunks, options.width, options.height, fe.params.sample_lo, fe.params.sample_hi, threads, im.pool);
     if (samples == 1) {
-      im.tiled.raster(fc, chunks, raster_threads, im.pool, im.counters);
+      im.tiled.raster(fc, im.front_end, chunks, raster_threads, im.pool, im.counters);
     } else {
       // As on the reference path: the AOVs from a single-sample pass at the
       // pixel centres with the colour shader off (when an AOV is asked),
@@ -341,7 +344,7 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
       const bool aov_pass = aovs != kAovNone;
       if (aov_pass) {
         im.aov_counters.assign(size_t(raster_threads), ThreadCounters{});
-        im.tiled.raster(aov_fc, chunks, raster_threads, im.pool, im.aov_counters);
+        im.tiled.raster(aov_fc, im.front_end, chunks, raster_threads, im.pool, im.aov_counters);
       }
       // The resolve runs after the transparent pass, below.
       im.tiled.raster_msaa(fc, chunks, raster_threads, im.pool, im.counters, !aov_pass);

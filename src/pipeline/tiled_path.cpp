@@ -75,13 +75,13 @@ inline bool edges_reach(const BinRecord& r, int x0, int y0, int x1, int y1) {
   return true;
 }
 
-// The SetupTriangle of record t. A triangle kept as a record alone
+// The stored SetupTriangle of record t. A triangle kept as a record alone
 // (kNoSetupTriangle: visibility rendering that reads nothing else) gives a
 // zeroed stand-in, never read, so that no path forms a reference past the
-// end of ch.triangles.
+// end of ch.triangles. (A kSetupOnDemand record's is built by raster_tile.)
 const SetupTriangle& full_triangle(const FrontEndChunk& ch, const BinRecord& t) {
   static const SetupTriangle kNone{};
-  return t.index == kNoSetupTriangle ? kNone : ch.triangles[t.index];
+  return has_stored_triangle(t) ? ch.triangles[t.index] : kNone;
 }
 
 // FrontEndChunk::record_tile of a triangle over more than one tile.
@@ -202,6 +202,9 @@ struct TiledPath::TileState {
   // first sample and the samples that passed; SSAA: the sample itself).
   uint8_t* target[kBlockPixels];
   uint32_t target_samples[kBlockPixels];
+  // The SetupTriangle of the record being drawn, when it is kept for setup
+  // on demand (built once a sample of it passes the depth test).
+  SetupTriangle built;
   // raster_tile's last tile, whose colour and depths (color, z) are still
   // to be written to *pending_fb (write_out): -1 when none. Deferred until
   // the thread has claimed its next tile, because the claim (an atomic
@@ -336,15 +339,16 @@ void TiledPath::for_each_tile(int threads, ThreadPool& pool, Fn&& fn) {
   });
 }
 
-void TiledPath::raster(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int threads,
-                       ThreadPool& pool, std::vector<ThreadCounters>& counters) {
+void TiledPath::raster(const FrameContext& fc, const FrontEnd& front_end, const std::vector<FrontEndChunk>& chunks,
+                       int threads, ThreadPool& pool, std::vector<ThreadCounters>& counters) {
   for_each_tile(threads, pool, [&](int tile, TileState& ts, int k) {
-    raster_tile(fc, chunks, tile, ts, counters[size_t(k)]);
+    raster_tile(fc, front_end, chunks, tile, ts, counters[size_t(k)]);
   });
 }
 
-void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int tile,
-                            TileState& ts, ThreadCounters& counters) const {
+void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
+                            const std::vector<FrontEndChunk>& chunks, int tile, TileState& ts,
+                            ThreadCounters& counters) const {
   Framebuffer& fb = *fc.fb;
   const RenderOptions& o = *fc.options;
   const int tx0 = (tile % tiles_x_) * kTileSize;
@@ -438,6 +442,16 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
     sb.lighting = &fc.lighting;
     return sb;
   };
+  // Record t's SetupTriangle: its chunk's, or, kept for setup on demand,
+  // ts.built, which `build` fills the first time a sample passes.
+  auto full_of = [&](const FrontEndChunk& ch, const BinRecord& t) -> const SetupTriangle& {
+    return t.index == kSetupOnDemand ? ts.built : full_triangle(ch, t);
+  };
+  auto build = [&](const BinRecord& t, bool& built) {
+    if (built) return;
+    front_end.setup_on_demand(t, ts.built);
+    built = true;
+  };
   // The untextured list's first n samples (ts.list_dx, list_dy: offsets;
   // list_pixel: where each goes in the tile) shaded and written.
   auto shade_list = [&](const ShadeBatch& sb, int n) {
@@ -459,7 +473,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
     const bool record_only = !shade && opaque && (!depth_aov || simd_eye_depth) && fb.bary.empty() && fb.normal.empty();
     const bool batch = shade && opaque && can_shade_batch(o.shading) && !mat.base_color;
     const bool writes = o.depth_write && !mat.transparent;
-    const SetupTriangle& full = full_triangle(ch, t);  // (a reference: read only when used)
+    const SetupTriangle& full = full_of(ch, t);  // (a reference: read only when used)
+    bool built = t.index != kSetupOnDemand;
     int n = 0;  // batch: passing pixels so far, on the untextured list
     for (int y = y_lo; y <= y_hi; ++y) {
       for (int x = x_lo; x <= x_hi; ++x) {
@@ -475,6 +490,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
         const float dx = offset_x(t, x), dy = offset_y(t, y);
         const float z = std::clamp(t.depth.at(dx, dy) + t.depth_offset, 0.0f, 1.0f);
         if (!depth_passes(func, z, *zslot)) continue;
+        if (!record_only) build(t, built);
         if (record_only || batch) {
           if (o.depth_write) *zslot = z;
           ++counters.shaded;
@@ -586,9 +602,10 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
       const bool kernel_writes = o.depth_write && (batch || textured);
 
       // The full record, read only once a sample is to be shaded.
-      const SetupTriangle& full = full_triangle(ch, t);
+      const SetupTriangle& full = full_of(ch, t);
+      bool built = t.index != kSetupOnDemand;
       const bool need_full = shade || !fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty();
-      bool want_full = shade && (batch || textured) && t.index != kNoSetupTriangle;
+      bool want_full = shade && (batch || textured) && has_stored_triangle(t);
       ShadeBatch sb = batch_of(full);
       // The record's list (TileState): its blocks' pixels are disjoint and
       // no other record writes them before it is done.
@@ -705,6 +722,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const std::vector<FrontEndCh
           float range[2];
           const uint64_t pass = block_depth(args, cover, zb, range);
           if (pass == 0) continue;
+          if (need_full || !batch) build(t, built);  // (batch without need_full: no colour or AOV)
           if (kernel_writes) {
             ts.zmin[b] = range[0];
             ts.zmax[b] = range[1];

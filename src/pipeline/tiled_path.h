@@ -38,9 +38,10 @@ class TiledPath {
            ThreadPool& pool);
 
   // Rasterizes, depth-tests and shades every tile into fc.fb; adds the
-  // fragment counters to `counters` (one per thread).
-  void raster(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int threads,
-              ThreadPool& pool, std::vector<ThreadCounters>& counters);
+  // fragment counters to `counters` (one per thread). `front_end` (whose
+  // chunks these are) builds the records kept for setup on demand.
+  void raster(const FrameContext& fc, const FrontEnd& front_end, const std::vector<FrontEndChunk>& chunks,
+              int threads, ThreadPool& pool, std::vector<ThreadCounters>& counters);
 
   // The MSAA / SSAA colour pass (fc.samples > 1), tiles dealt to threads as
   // in raster(). Per tile: the tile's samples are cleared (and fb.zbuffer
@@ -59,8 +60,8 @@ class TiledPath {
   struct TileState;
 
  private:
-  void raster_tile(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int tile,
-                   TileState& ts, ThreadCounters& counters) const;
+  void raster_tile(const FrameContext& fc, const FrontEnd& front_end, const std::vector<FrontEndChunk>& chunks,
+                   int tile, TileState& ts, ThreadCounters& counters) const;
   void raster_msaa_tile(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int tile,
                         bool clear_zbuffer, TileState& ts, ThreadCounters& counters) const;
 
