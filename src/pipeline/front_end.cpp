@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cstdint>
 
 #include "catmull/camera.h"
 #include "geometry/vertex_batch.h"
@@ -127,10 +128,12 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
   });
 }
 
+namespace {
+
 // The planes of a triangle inside every clip plane that setup_geometry
 // kept (geo, swapped), into st: one function for setup_chunk and
 // setup_on_demand, so that both give the same bits.
-inline void set_up_inside(const SnappedVertex s[3], const TriangleGeometry& geo, bool swapped, const ClipVertex cv[3],
+void set_up_inside(const SnappedVertex s[3], const TriangleGeometry& geo, bool swapped, const ClipVertex cv[3],
                           const SetupParams& sp, uint32_t id, uint32_t mesh, const glm::vec4& flat_color,
                           SetupTriangle& st) {
   static_cast<TriangleGeometry&>(st) = geo;
@@ -140,6 +143,8 @@ inline void set_up_inside(const SnappedVertex s[3], const TriangleGeometry& geo,
   st.mesh = mesh;
   st.flat_color = flat_color;
 }
+
+}  // namespace
 
 void FrontEnd::corner_varyings(const FrontEndFrame& f, size_t m, uint64_t t, bool inside, ClipVertex cv[3],
                                glm::vec4& flat_color) const {
@@ -314,7 +319,8 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
       }
       // A record alone (visibility, or setup on demand): only the planes
       // of depth and 1/w, and no corner varyings.
-      const bool on_demand = f.on_demand && opaque && !own_vertex_stage_[m];
+      // (setup_on_demand finds the triangle from its id: every id must fit.)
+      const bool on_demand = f.on_demand && opaque && !own_vertex_stage_[m] && triangle_base_.back() <= UINT32_MAX;
       if (record_only || on_demand) {
         SetupTriangle local(geo);
         SetupParams planes_only = sp;
