@@ -25,8 +25,9 @@ namespace catmull::detail {
 // depth test: one cache line, stored in the bins themselves so that a tile
 // walks its triangles as a sequential stream (the full SetupTriangle, five
 // times larger, is read only for the samples that are shaded).
-// (Its bounding box is not stored: sample_box gives it from x, y.)
-struct BinRecord {
+// (Its bounding box is not stored: sample_box gives it from x, y.) Aligned
+// to its line: the 1M soup and the 50 layers measured 1-2% faster.
+struct alignas(64) BinRecord {
   int32_t x[3], y[3];  // SetupTriangle::x, y
   Plane depth;
   float depth_offset;
