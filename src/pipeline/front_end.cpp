@@ -48,7 +48,7 @@ RenderStats FrontEnd::stats() const {
   return s;
 }
 
-void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadPool& pool) {
+void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadPool& pool, ChunkHook hook) {
   frame_ = f;
   const Scene& scene = *f.scene;
   const RenderOptions& o = *f.options;
@@ -123,8 +123,10 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
   chunks_.resize(size_t(chunk_count));
   next_chunk_.store(0);
   pool.run(threads, [&](int) {
-    for (int c = next_chunk_.fetch_add(1); c < chunk_count; c = next_chunk_.fetch_add(1))
+    for (int c = next_chunk_.fetch_add(1); c < chunk_count; c = next_chunk_.fetch_add(1)) {
       setup_chunk(f, chunks_[size_t(c)], split(nt, chunk_count, c), split(nt, chunk_count, c + 1));
+      if (hook.fn) hook.fn(hook.context, chunks_[size_t(c)]);
+    }
   });
 }
 

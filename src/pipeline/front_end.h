@@ -102,11 +102,20 @@ struct FrontEndFrame {
   bool on_demand = false;
 };
 
+// Called by FrontEnd::run for each chunk on the thread that set it up,
+// right after (the fast path bins it there, while its records are in that
+// core's cache).
+struct ChunkHook {
+  void (*fn)(void* context, FrontEndChunk& chunk) = nullptr;
+  void* context = nullptr;
+};
+
 class FrontEnd {
  public:
+
   // Runs the vertex stage and setup of the whole scene into chunks()
   // (resized to `chunk_count`), on `threads` threads of `pool`.
-  void run(const FrontEndFrame& frame, int threads, int chunk_count, ThreadPool& pool);
+  void run(const FrontEndFrame& frame, int threads, int chunk_count, ThreadPool& pool, ChunkHook hook = {});
 
   std::vector<FrontEndChunk>& chunks() { return chunks_; }
   RenderStats stats() const;  // summed over the chunks

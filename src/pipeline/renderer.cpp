@@ -315,7 +315,14 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   uint64_t total = 0;
   for (const Mesh& mesh : scene.meshes) total += mesh.triangle_count();
   const int chunk_count = int(std::clamp<uint64_t>((total + 4095) / 4096, uint64_t(threads), uint64_t(threads) * 8));
-  im.front_end.run(fe, threads, chunk_count, im.pool);
+  // The fast path bins each chunk on the thread that set it up.
+  ChunkHook bin_hook;
+  if (fast) {
+    im.tiled.begin_bins(options.width, options.height, fe.params.sample_lo, fe.params.sample_hi);
+    bin_hook.fn = [](void* tiled, FrontEndChunk& chunk) { static_cast<TiledPath*>(tiled)->bin_chunk(chunk); };
+    bin_hook.context = &im.tiled;
+  }
+  im.front_end.run(fe, threads, chunk_count, im.pool, bin_hook);
   stats = im.front_end.stats();
   std::vector<FrontEndChunk>& chunks = im.front_end.chunks();
 
@@ -334,7 +341,7 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
     const int tiles = ((options.width + kTileSize - 1) / kTileSize) * ((options.height + kTileSize - 1) / kTileSize);
     const int raster_threads = std::max(1, std::min(threads, tiles));
     im.counters.assign(size_t(raster_threads), ThreadCounters{});
-    im.tiled.bin(chunks, options.width, options.height, fe.params.sample_lo, fe.params.sample_hi, threads, im.pool);
+    im.tiled.finish_bins(chunks);
     if (samples == 1) {
       im.tiled.raster(fc, im.front_end, chunks, raster_threads, im.pool, im.counters);
     } else {

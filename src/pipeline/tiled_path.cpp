@@ -250,16 +250,18 @@ void touched_tile_span(const BinRecord& r, const SampleBox& box, int ty, int wid
 TiledPath::TiledPath() = default;
 TiledPath::~TiledPath() = default;
 
-void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, int sample_lo, int sample_hi,
-                    int threads, ThreadPool& pool) {
+void TiledPath::begin_bins(int width, int height, int sample_lo, int sample_hi) {
   width_ = width;
   height_ = height;
   sample_lo_ = sample_lo;
   sample_hi_ = sample_hi;
   tiles_x_ = (width + kTileSize - 1) / kTileSize;
   tiles_y_ = (height + kTileSize - 1) / kTileSize;
+}
+
+void TiledPath::bin_chunk(FrontEndChunk& ch) const {
   const size_t tiles = size_t(tiles_x_) * size_t(tiles_y_);
-  const int n = int(chunks.size());
+  const int width = width_, height = height_;
   // fn(tile index) for every tile of r's bounding box that its edges reach
   // (for a triangle over more than two tiles, touched_tile_span row by row:
   // a large one is not binned, and then walked block by block, where it
@@ -275,41 +277,40 @@ void TiledPath::bin(std::vector<FrontEndChunk>& chunks, int width, int height, i
       for (int tx = lo; tx <= hi; ++tx) fn(size_t(ty) * size_t(tiles_x_) + size_t(tx));
     }
   };
-  pool.run(threads, [&](int k) {
-    for (int c = k; c < n; c += threads) {
-      FrontEndChunk& ch = chunks[size_t(c)];
-      ch.bin_start.assign(tiles + 1, 0);
-      // Count, prefix-sum, fill: each bin lists its triangles in order,
-      // from the records the front end made. The count notes the tile of a
-      // triangle inside one (most of them), for the fill.
-      ch.record_tile.resize(ch.records.size());
-      for (size_t i = 0; i < ch.records.size(); ++i) {
-        const BinRecord& r = ch.records[i];
-        const SampleBox box = box_of(r);
-        const int tx = box.min_x / kTileSize, ty = box.min_y / kTileSize;
-        if (tx == box.max_x / kTileSize && ty == box.max_y / kTileSize) {
-          const uint32_t b = uint32_t(ty * tiles_x_ + tx);
-          ch.record_tile[i] = b;
-          ++ch.bin_start[b + 1];
-        } else {
-          ch.record_tile[i] = kSeveralTiles;
-          for_each_touched_tile(r, [&](size_t b) { ++ch.bin_start[b + 1]; });
-        }
-      }
-      for (size_t b = 0; b < tiles; ++b) ch.bin_start[b + 1] += ch.bin_start[b];
-      ch.bin_items.resize(ch.bin_start[tiles]);
-      // Fill from a running cursor per tile (bin_start shifted by one).
-      for (size_t b = tiles; b > 0; --b) ch.bin_start[b] = ch.bin_start[b - 1];
-      ch.bin_start[0] = 0;
-      for (size_t i = 0; i < ch.records.size(); ++i) {
-        const BinRecord& r = ch.records[i];
-        if (ch.record_tile[i] != kSeveralTiles)
-          ch.bin_items[ch.bin_start[ch.record_tile[i] + 1]++] = r;
-        else
-          for_each_touched_tile(r, [&](size_t b) { ch.bin_items[ch.bin_start[b + 1]++] = r; });
-      }
+  ch.bin_start.assign(tiles + 1, 0);
+  // Count, prefix-sum, fill: each bin lists its triangles in order, from
+  // the records the front end made. The count notes the tile of a
+  // triangle inside one (most of them), for the fill.
+  ch.record_tile.resize(ch.records.size());
+  for (size_t i = 0; i < ch.records.size(); ++i) {
+    const BinRecord& r = ch.records[i];
+    const SampleBox box = box_of(r);
+    const int tx = box.min_x / kTileSize, ty = box.min_y / kTileSize;
+    if (tx == box.max_x / kTileSize && ty == box.max_y / kTileSize) {
+      const uint32_t b = uint32_t(ty * tiles_x_ + tx);
+      ch.record_tile[i] = b;
+      ++ch.bin_start[b + 1];
+    } else {
+      ch.record_tile[i] = kSeveralTiles;
+      for_each_touched_tile(r, [&](size_t b) { ++ch.bin_start[b + 1]; });
     }
-  });
+  }
+  for (size_t b = 0; b < tiles; ++b) ch.bin_start[b + 1] += ch.bin_start[b];
+  ch.bin_items.resize(ch.bin_start[tiles]);
+  // Fill from a running cursor per tile (bin_start shifted by one).
+  for (size_t b = tiles; b > 0; --b) ch.bin_start[b] = ch.bin_start[b - 1];
+  ch.bin_start[0] = 0;
+  for (size_t i = 0; i < ch.records.size(); ++i) {
+    const BinRecord& r = ch.records[i];
+    if (ch.record_tile[i] != kSeveralTiles)
+      ch.bin_items[ch.bin_start[ch.record_tile[i] + 1]++] = r;
+    else
+      for_each_touched_tile(r, [&](size_t b) { ch.bin_items[ch.bin_start[b + 1]++] = r; });
+  }
+}
+
+void TiledPath::finish_bins(const std::vector<FrontEndChunk>& chunks) {
+  const size_t tiles = size_t(tiles_x_) * size_t(tiles_y_);
   // Tiles are dealt busiest first (most binned triangles; ties in index
   // order), so that a heavy tile taken last does not leave the other
   // threads idle. Which thread renders a tile never changes its pixels.

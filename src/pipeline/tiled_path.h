@@ -32,10 +32,16 @@ class TiledPath {
   TiledPath();
   ~TiledPath();
 
-  // Bins every chunk's triangles into tiles of a width x height image whose
-  // pixels' samples lie at [sample_lo, sample_hi] (SetupParams).
-  void bin(std::vector<FrontEndChunk>& chunks, int width, int height, int sample_lo, int sample_hi, int threads,
-           ThreadPool& pool);
+  // Binning, in three steps: begin_bins sets the frame's width x height
+  // image, whose pixels' samples lie at [sample_lo, sample_hi]
+  // (SetupParams); bin_chunk bins one chunk's records into its tiles (on
+  // any thread, one call per chunk: the front end calls it on the thread
+  // that set the chunk up, while its records are in that core's cache,
+  // ChunkHook); finish_bins, once every chunk is binned, orders
+  // the tiles for raster().
+  void begin_bins(int width, int height, int sample_lo, int sample_hi);
+  void bin_chunk(FrontEndChunk& chunk) const;
+  void finish_bins(const std::vector<FrontEndChunk>& chunks);
 
   // Rasterizes, depth-tests and shades every tile into fc.fb; adds the
   // fragment counters to `counters` (one per thread). `front_end` (whose
