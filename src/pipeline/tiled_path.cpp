@@ -195,7 +195,7 @@ struct TiledPath::TileState {
   ListBlock list_block[kListCap];
   alignas(64) float list_dx[kListCap], list_dy[kListCap];
   uint32_t list_rgba[kListCap];
-  uint16_t list_pixel[kListCap];
+  alignas(64) int32_t list_pixel[kListCap];
   alignas(64) TexturePoints pt;
   float r[kListCap], g[kListCap], b[kListCap], a[kListCap];
   // MSAA batch shading: where each shading point's colour goes (its pixel's
@@ -500,7 +500,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
             if (depth_aov) ts.depth[tile_index(x, y)] = 1.0f / t.inv_w.at(dx, dy);  // fragment_aovs' w
           } else {
             fragment_aovs(fc, full, x, y, depth_at(x, y));
-            ts.list_dx[n] = dx, ts.list_dy[n] = dy, ts.list_pixel[n] = uint16_t(tile_index(x, y));
+            ts.list_dx[n] = dx, ts.list_dy[n] = dy, ts.list_pixel[n] = int32_t(tile_index(x, y));
             ++n;
           }
         } else {
@@ -754,13 +754,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
             // Sparse: onto the record's list, shaded once its blocks are
             // done (or the list is full).
             if (list_n > TileState::kListCap - kBlockPixels) flush_list();
-            for (uint64_t m = pass; m; m &= m - 1, ++list_n) {
-              const int p = std::countr_zero(m);
-              const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
-              ts.list_dx[list_n] = offset_x(t, x);  // (the record's: in the cache already)
-              ts.list_dy[list_n] = offset_y(t, y);
-              ts.list_pixel[list_n] = uint16_t(tile_index(x, y));
-            }
+            list_n += block_points(args.fx, args.fy, int32_t(tile_index(x0, y0)), kTileSize, pass,
+                                   ts.list_dx + list_n, ts.list_dy + list_n, ts.list_pixel + list_n);
           } else if (textured) {
             write_ids(x0, y0, pass, t.id);
             if (list_n > TileState::kListCap - kBlockPixels) flush_list();

@@ -258,6 +258,34 @@ int BlockTexturePoints(const float* up, const float* vp, const float* wp, int32_
   return count - first;
 }
 
+int BlockPoints(int32_t pfx, int32_t pfy, int32_t pixel0, int32_t pixel_stride, uint64_t pass, float* dx_out,
+                float* dy_out, int32_t* pixel_out) {
+  const hn::ScalableTag<float> df;
+  const hn::RebindToSigned<decltype(df)> di;
+  const size_t n = hn::Lanes(df);
+  const auto scale = hn::Set(df, 1.0f / 256.0f);
+  const auto fx = hn::Set(di, pfx), fy = hn::Set(di, pfy), step = hn::Set(di, 256);
+  const auto p0 = hn::Set(di, pixel0), stride = hn::Set(di, pixel_stride);
+  // Whole-vector stores at `count`, at most the vector's first pixel: they
+  // stay inside the 64 entries.
+  int count = 0;
+  const uint64_t vector_bits = n >= 64 ? ~uint64_t{0} : (uint64_t{1} << n) - 1;
+  for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
+    const uint64_t bits = (pass >> v) & vector_bits;
+    if (bits == 0) continue;
+    const auto column = hn::Load(di, kLanes.column + v), row = hn::Load(di, kLanes.row + v);
+    const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(column, step))), scale);
+    const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(row, step))), scale);
+    const auto pixel = hn::Add(p0, hn::Add(hn::Mul(row, stride), column));
+    const auto m = bits_mask(df, bits);
+    hn::StoreU(hn::Compress(dx, m), df, dx_out + count);
+    hn::StoreU(hn::Compress(dy, m), df, dy_out + count);
+    hn::StoreU(hn::Compress(pixel, hn::RebindMask(di, m)), di, pixel_out + count);
+    count += __builtin_popcountll(bits);
+  }
+  return count;
+}
+
 uint64_t CountCovered(const PixelEdgeFn* edges, int x0, int y0, int w, int h) {
   const hn::ScalableTag<double> d;
   const size_t lanes = hn::Lanes(d);
@@ -320,6 +348,7 @@ HWY_EXPORT(BlockDepthTest);
 HWY_EXPORT(BlockDepthRange);
 HWY_EXPORT(BlockReciprocal);
 HWY_EXPORT(BlockTexturePoints);
+HWY_EXPORT(BlockPoints);
 HWY_EXPORT(CountCovered);
 HWY_EXPORT(FillFloats);
 
@@ -334,6 +363,12 @@ int block_texture_points(const float u_plane[3], const float v_plane[3], const f
                          int32_t fy, bool perspective, uint64_t pass, TexturePoints& out, int at) {
   if (pass == 0) return 0;
   return HWY_DYNAMIC_DISPATCH(BlockTexturePoints)(u_plane, v_plane, w_plane, fx, fy, perspective, pass, &out, at);
+}
+
+int block_points(int32_t fx, int32_t fy, int32_t pixel0, int32_t pixel_stride, uint64_t pass, float* dx,
+                 float* dy, int32_t* pixel) {
+  if (pass == 0) return 0;
+  return HWY_DYNAMIC_DISPATCH(BlockPoints)(fx, fy, pixel0, pixel_stride, pass, dx, dy, pixel);
 }
 
 void block_reciprocal(float v0, float dvdx, float dvdy, int32_t fx, int32_t fy, uint64_t mask, float* out,

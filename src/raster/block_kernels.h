@@ -78,6 +78,14 @@ struct TexturePoints {
 int block_texture_points(const float u_plane[3], const float v_plane[3], const float w_plane[3], int32_t fx,
                          int32_t fy, bool perspective, uint64_t pass, TexturePoints& out, int at = 0);
 
+// The pixels `pass` of the block, in bit order, into dx[0 ..), dy[0 ..)
+// and pixel[0 ..): dx = float(fx + 256 column) / 256 and dy likewise
+// (offset_x, offset_y, exactly; fx, fy as in BlockDepth), pixel = pixel0 +
+// pixel_stride row + column. Returns their count; every array must have
+// 64 entries (whole vectors are stored past the count).
+int block_points(int32_t fx, int32_t fy, int32_t pixel0, int32_t pixel_stride, uint64_t pass, float* dx,
+                 float* dy, int32_t* pixel);
+
 // One edge of a triangle over whole pixels: pixel (i, j) of the image is
 // inside iff e00 + a * i + b * j >= 0 (the fill rule's bias in e00).
 struct PixelEdgeFn {

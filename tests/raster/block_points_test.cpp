@@ -1,0 +1,86 @@
+// block_points (a sparse block's samples appended to the shading list,
+// compacted) against the scalar arithmetic it stands for, on every SIMD
+// target: the offsets of offset_x / offset_y (rounding included) and the pixel index of each
+// passing pixel, in bit order, for random block offsets, pixel bases and
+// pass masks (fixed seed; empty, full, single-pixel, one-row, sparse and
+// random masks).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "catmull/simd.h"
+#include "raster/block_kernels.h"
+
+namespace catmull::detail {
+namespace {
+
+bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+TEST(BlockPoints, EqualsTheScalarArithmeticOnEveryTarget) {
+  std::mt19937 rng(20261218);
+  struct Case {
+    int32_t fx, fy, pixel0, stride;
+    uint64_t pass;
+  };
+  std::vector<Case> cases;
+  for (int i = 0; i < 2000; ++i) {
+    Case c;
+    // (Some beyond 2^24, where the conversion to float rounds.)
+    const int32_t range = i % 4 == 3 ? (1 << 30) : 2000000;
+    c.fx = int32_t(rng() % uint32_t(2 * range)) - range;
+    c.fy = int32_t(rng() % uint32_t(2 * range)) - range;
+    c.pixel0 = int32_t(rng() % 4096);
+    c.stride = i % 2 ? 64 : int32_t(rng() % 1000) + 8;
+    const uint64_t r = (uint64_t(rng()) << 32) | rng();
+    switch (i % 6) {
+      case 0: c.pass = ~uint64_t{0}; break;
+      case 1: c.pass = uint64_t{1} << (rng() % 64); break;
+      case 2: c.pass = uint64_t{0xFF} << (8 * (rng() % 8)); break;
+      case 3: c.pass = r & (r >> 7); break;  // sparse
+      case 4: c.pass = i % 12 == 4 ? 0 : r; break;
+      default: c.pass = r; break;
+    }
+    cases.push_back(c);
+  }
+  for (const std::string& target : simd_targets()) {
+    ASSERT_TRUE(set_simd_target(target));
+    for (size_t i = 0; i < cases.size(); ++i) {
+      const Case& c = cases[i];
+      // Appended at `at` of lists with room for 64 more: what is before it
+      // keeps its values.
+      const int at = int(i % 3) * 61;
+      float dx[256], dy[256];
+      int32_t pixel[256];
+      std::fill_n(dx, 256, -7.0f);
+      std::fill_n(dy, 256, -7.0f);
+      std::fill_n(pixel, 256, -7);
+      const int n = block_points(c.fx, c.fy, c.pixel0, c.stride, c.pass, dx + at, dy + at, pixel + at);
+      ASSERT_EQ(n, std::popcount(c.pass)) << target << " case " << i;
+      for (int k = 0; k < at; ++k) {
+        ASSERT_EQ(dx[k], -7.0f) << target << " case " << i;
+        ASSERT_EQ(dy[k], -7.0f) << target << " case " << i;
+        ASSERT_EQ(pixel[k], -7) << target << " case " << i;
+      }
+      int k = 0;
+      for (uint64_t m = c.pass; m; m &= m - 1, ++k) {
+        const int p = std::countr_zero(m);
+        const int column = p % kBlockSize, row = p / kBlockSize;
+        const float want_dx = float(c.fx + 256 * column) * (1.0f / 256.0f);
+        const float want_dy = float(c.fy + 256 * row) * (1.0f / 256.0f);
+        ASSERT_TRUE(same_bits(dx[at + k], want_dx)) << target << " case " << i << " entry " << k;
+        ASSERT_TRUE(same_bits(dy[at + k], want_dy)) << target << " case " << i << " entry " << k;
+        ASSERT_EQ(pixel[at + k], c.pixel0 + c.stride * row + column) << target << " case " << i << " entry " << k;
+      }
+    }
+  }
+  ASSERT_TRUE(set_simd_target(""));
+}
+
+}  // namespace
+}  // namespace catmull::detail
