@@ -431,6 +431,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
   const DepthFunc func = fc.depth_func;
   const bool shade = o.shading != Shading::kNone;
   const uint64_t full_tile_pixels = uint64_t(tw) * uint64_t(th);
+  const BlockKernels kernels = block_kernels();  // (looked up once, not per block)
   // The eye-depth AOV alone (no bary, no normal), perspective camera: SIMD.
   const bool simd_eye_depth = !fb.depth.empty() && fb.bary.empty() && fb.normal.empty() && !o.ndc && !fc.ortho;
 
@@ -692,7 +693,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
           }
           if (outside) continue;
           uint64_t cover = ts.valid[b];
-          if (crossing_count) cover &= block_coverage(crossing, crossing_count);
+          if (crossing_count) cover &= kernels.coverage(crossing, crossing_count);
           if (cover == 0) continue;
           if (want_full) {
             // The record covers a sample: ask for the lines shading reads
@@ -721,7 +722,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
           args.func = func;
           args.write = kernel_writes;
           float range[2];
-          const uint64_t pass = block_depth(args, cover, zb, range);
+          const uint64_t pass = kernels.depth(args, cover, zb, range);
           if (pass == 0) continue;
           if (need_full || !batch) build(t, built);  // (batch without need_full: no colour or AOV)
           if (kernel_writes) {
@@ -754,8 +755,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
             // Sparse: onto the record's list, shaded once its blocks are
             // done (or the list is full).
             if (list_n > TileState::kListCap - kBlockPixels) flush_list();
-            list_n += block_points(args.fx, args.fy, int32_t(tile_index(x0, y0)), kTileSize, pass,
-                                   ts.list_dx + list_n, ts.list_dy + list_n, ts.list_pixel + list_n);
+            list_n += kernels.points(args.fx, args.fy, int32_t(tile_index(x0, y0)), kTileSize, pass,
+                                     ts.list_dx + list_n, ts.list_dy + list_n, ts.list_pixel + list_n);
           } else if (textured) {
             write_ids(x0, y0, pass, t.id);
             if (list_n > TileState::kListCap - kBlockPixels) flush_list();

@@ -354,6 +354,16 @@ HWY_EXPORT(FillFloats);
 
 void fill_floats(float* dst, size_t n, float value) { HWY_DYNAMIC_DISPATCH(FillFloats)(dst, n, value); }
 
+BlockKernels block_kernels() {
+  // As HWY_DYNAMIC_DISPATCH's first call does: choose the target if no
+  // dispatch has yet (or set_simd_target has just reset the choice).
+  hwy::ChosenTarget& chosen = hwy::GetChosenTarget();
+  if (!chosen.IsInitialized()) chosen.Update(hwy::SupportedTargets());
+  const size_t i = chosen.GetIndex();
+  return BlockKernels{HWY_DISPATCH_TABLE(BlockCoverage)[i], HWY_DISPATCH_TABLE(BlockDepthTest)[i],
+                      HWY_DISPATCH_TABLE(BlockPoints)[i]};
+}
+
 uint64_t count_covered(const PixelEdgeFn edges[3], int x0, int y0, int w, int h) {
   if (w <= 0 || h <= 0) return 0;
   return HWY_DYNAMIC_DISPATCH(CountCovered)(edges, x0, y0, w, h);

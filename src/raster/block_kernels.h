@@ -86,6 +86,18 @@ int block_texture_points(const float u_plane[3], const float v_plane[3], const f
 int block_points(int32_t fx, int32_t fy, int32_t pixel0, int32_t pixel_stride, uint64_t pass, float* dx,
                  float* dy, int32_t* pixel);
 
+// The three kernels a tile calls on every block (block_coverage,
+// block_depth, block_points: the same functions), looked up once for the
+// chosen SIMD target: each HWY_DYNAMIC_DISPATCH is a call into libhwy and
+// an atomic load. Valid until the target changes (set_simd_target).
+struct BlockKernels {
+  uint64_t (*coverage)(const BlockEdge* edges, int count);
+  uint64_t (*depth)(const BlockDepth& args, uint64_t cover, float* z, float zrange[2]);
+  int (*points)(int32_t fx, int32_t fy, int32_t pixel0, int32_t pixel_stride, uint64_t pass, float* dx, float* dy,
+                int32_t* pixel);
+};
+BlockKernels block_kernels();
+
 // One edge of a triangle over whole pixels: pixel (i, j) of the image is
 // inside iff e00 + a * i + b * j >= 0 (the fill rule's bias in e00).
 struct PixelEdgeFn {

@@ -82,5 +82,32 @@ TEST(BlockPoints, EqualsTheScalarArithmeticOnEveryTarget) {
   ASSERT_TRUE(set_simd_target(""));
 }
 
+// block_kernels() follows set_simd_target: each target its own entry
+// points, the same ones every time it is chosen, computing what the
+// dispatched wrappers compute.
+TEST(BlockKernels, FollowTheChosenTarget) {
+  const std::vector<std::string> targets = simd_targets();
+  ASSERT_FALSE(targets.empty());
+  std::vector<BlockKernels> seen;
+  const BlockEdge edges[2] = {{3, -5, 7}, {-2, 1, 4}};
+  for (const std::string& target : targets) {
+    ASSERT_TRUE(set_simd_target(target));
+    const BlockKernels k = block_kernels();
+    ASSERT_NE(k.coverage, nullptr);
+    EXPECT_EQ(k.coverage(edges, 2), block_coverage(edges, 2)) << target;
+    for (const BlockKernels& other : seen) {
+      EXPECT_NE(k.coverage, other.coverage) << target;
+      EXPECT_NE(k.depth, other.depth) << target;
+      EXPECT_NE(k.points, other.points) << target;
+    }
+    seen.push_back(k);
+  }
+  for (size_t i = 0; i < targets.size(); ++i) {
+    ASSERT_TRUE(set_simd_target(targets[i]));
+    EXPECT_EQ(block_kernels().depth, seen[i].depth) << targets[i];
+  }
+  ASSERT_TRUE(set_simd_target(""));
+}
+
 }  // namespace
 }  // namespace catmull::detail
