@@ -122,12 +122,25 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
   // sets up a chunk changes nothing in it.
   chunks_.resize(size_t(chunk_count));
   next_chunk_.store(0);
-  pool.run(threads, [&](int) {
+  if (thread_records_.size() < size_t(threads)) thread_records_.resize(size_t(threads));
+  pool.run(threads, [&](int k) {
+    ChunkRecords& records = thread_records_[size_t(k)];
+    records.most = 0;
     for (int c = next_chunk_.fetch_add(1); c < chunk_count; c = next_chunk_.fetch_add(1)) {
-      setup_chunk(f, chunks_[size_t(c)], split(nt, chunk_count, c), split(nt, chunk_count, c + 1));
-      if (hook.fn) hook.fn(hook.context, chunks_[size_t(c)]);
+      setup_chunk(f, chunks_[size_t(c)], records.records, split(nt, chunk_count, c), split(nt, chunk_count, c + 1));
+      records.most = std::max(records.most, records.records.size());
+      if (hook.fn) hook.fn(hook.context, chunks_[size_t(c)], records);
     }
   });
+  // Which thread takes which chunk changes from frame to frame: every
+  // thread's buffers take the largest chunk's records, so that the same
+  // scene again allocates nothing.
+  size_t most = 0;
+  for (int k = 0; k < threads; ++k) most = std::max(most, thread_records_[size_t(k)].most);
+  for (ChunkRecords& r : thread_records_) {
+    r.records.reserve(most);
+    r.record_tile.reserve(most);
+  }
 }
 
 namespace {
@@ -246,13 +259,14 @@ void FrontEnd::setup_on_demand(const BinRecord& r, SetupTriangle& out) const {
   set_up_inside(s, geo, swapped, cv, mesh_params_[m], r.id, r.mesh, flat_color, out);
 }
 
-void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_t first, uint64_t last) const {
+void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, std::vector<BinRecord>& records,
+                           uint64_t first, uint64_t last) const {
   const Scene& scene = *f.scene;
   const RenderOptions& o = *f.options;
 
   chunk.triangles.clear();
   chunk.transparent.clear();
-  chunk.records.clear();
+  records.clear();
   chunk.records_only = 0;
   chunk.stats = RenderStats{};
   RenderStats& stats = chunk.stats;
@@ -276,10 +290,10 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
     // (or, record_only, instead).
     auto keep = [&](const SetupTriangle& st, const std::vector<SetupTriangle>& list) {
       if (record_only) {
-        chunk.records.push_back(bin_record(st, kNoSetupTriangle));
+        records.push_back(bin_record(st, kNoSetupTriangle));
         ++chunk.records_only;
       } else if (f.simd && &list == &chunk.triangles) {
-        chunk.records.push_back(bin_record(st, uint32_t(list.size() - 1)));
+        records.push_back(bin_record(st, uint32_t(list.size() - 1)));
       }
     };
     const uint8_t oc[3] = {vs.outcode[slot[0]], vs.outcode[slot[1]], vs.outcode[slot[2]]};
@@ -331,7 +345,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, uint64_
         setup_planes(s, none, swapped, planes_only, local);
         local.id = id;
         local.mesh = uint32_t(m);
-        chunk.records.push_back(bin_record(local, record_only ? kNoSetupTriangle : kSetupOnDemand));
+        records.push_back(bin_record(local, record_only ? kNoSetupTriangle : kSetupOnDemand));
         ++chunk.records_only;
         return;
       }

@@ -72,10 +72,16 @@ struct alignas(64) FrontEndChunk {
   // records of the triangles whose bounding box touches tile b, in order.
   std::vector<uint32_t> bin_start;
   std::vector<BinRecord> bin_items;
-  std::vector<uint32_t> record_tile;  // binning's: the one tile of records[i], if one
-  // One per triangle of `triangles`, in order (binning's input), made by
-  // the fast path's front end as it sets each triangle up.
+};
+
+// The fast path's records of the chunk a thread of FrontEnd::run is on,
+// one per kept triangle in order (binning's input, made as each triangle
+// is set up), and binning's scratch: per thread, reused chunk after chunk,
+// so that they stay in that core's cache (a record is dead once binned).
+struct alignas(64) ChunkRecords {
   std::vector<BinRecord> records;
+  std::vector<uint32_t> record_tile;  // binning's: the one tile of records[i], if one
+  size_t most = 0;                     // the most records of one chunk this frame
 };
 
 // Per-frame inputs of the front end.
@@ -106,7 +112,7 @@ struct FrontEndFrame {
 // right after (the fast path bins it there, while its records are in that
 // core's cache).
 struct ChunkHook {
-  void (*fn)(void* context, FrontEndChunk& chunk) = nullptr;
+  void (*fn)(void* context, FrontEndChunk& chunk, ChunkRecords& records) = nullptr;
   void* context = nullptr;
 };
 
@@ -127,7 +133,8 @@ class FrontEnd {
   void setup_on_demand(const BinRecord& r, SetupTriangle& out) const;
 
  private:
-  void setup_chunk(const FrontEndFrame& frame, FrontEndChunk& chunk, uint64_t first, uint64_t last) const;
+  void setup_chunk(const FrontEndFrame& frame, FrontEndChunk& chunk, std::vector<BinRecord>& records, uint64_t first,
+                   uint64_t last) const;
   // Triangle t of mesh m: its corners' varyings (those the frame needs;
   // with the clip positions too unless `inside`) and its flat colour.
   void corner_varyings(const FrontEndFrame& frame, size_t m, uint64_t t, bool inside, ClipVertex cv[3],
@@ -148,6 +155,7 @@ class FrontEnd {
   std::vector<uint64_t> triangle_base_;
   std::vector<SetupParams> mesh_params_;
   std::vector<FrontEndChunk> chunks_;
+  std::vector<ChunkRecords> thread_records_;  // one per thread of run()
   std::atomic<int> next_chunk_{0};  // the next chunk a thread of run() takes
 };
 

@@ -319,7 +319,9 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
   ChunkHook bin_hook;
   if (fast) {
     im.tiled.begin_bins(options.width, options.height, fe.params.sample_lo, fe.params.sample_hi);
-    bin_hook.fn = [](void* tiled, FrontEndChunk& chunk) { static_cast<TiledPath*>(tiled)->bin_chunk(chunk); };
+    bin_hook.fn = [](void* tiled, FrontEndChunk& chunk, ChunkRecords& records) {
+      static_cast<TiledPath*>(tiled)->bin_chunk(chunk, records);
+    };
     bin_hook.context = &im.tiled;
   }
   im.front_end.run(fe, threads, chunk_count, im.pool, bin_hook);

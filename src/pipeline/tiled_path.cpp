@@ -259,7 +259,7 @@ void TiledPath::begin_bins(int width, int height, int sample_lo, int sample_hi) 
   tiles_y_ = (height + kTileSize - 1) / kTileSize;
 }
 
-void TiledPath::bin_chunk(FrontEndChunk& ch) const {
+void TiledPath::bin_chunk(FrontEndChunk& ch, ChunkRecords& cr) const {
   const size_t tiles = size_t(tiles_x_) * size_t(tiles_y_);
   const int width = width_, height = height_;
   // fn(tile index) for every tile of r's bounding box that its edges reach
@@ -281,17 +281,17 @@ void TiledPath::bin_chunk(FrontEndChunk& ch) const {
   // Count, prefix-sum, fill: each bin lists its triangles in order, from
   // the records the front end made. The count notes the tile of a
   // triangle inside one (most of them), for the fill.
-  ch.record_tile.resize(ch.records.size());
-  for (size_t i = 0; i < ch.records.size(); ++i) {
-    const BinRecord& r = ch.records[i];
+  cr.record_tile.resize(cr.records.size());
+  for (size_t i = 0; i < cr.records.size(); ++i) {
+    const BinRecord& r = cr.records[i];
     const SampleBox box = box_of(r);
     const int tx = box.min_x / kTileSize, ty = box.min_y / kTileSize;
     if (tx == box.max_x / kTileSize && ty == box.max_y / kTileSize) {
       const uint32_t b = uint32_t(ty * tiles_x_ + tx);
-      ch.record_tile[i] = b;
+      cr.record_tile[i] = b;
       ++ch.bin_start[b + 1];
     } else {
-      ch.record_tile[i] = kSeveralTiles;
+      cr.record_tile[i] = kSeveralTiles;
       for_each_touched_tile(r, [&](size_t b) { ++ch.bin_start[b + 1]; });
     }
   }
@@ -300,10 +300,10 @@ void TiledPath::bin_chunk(FrontEndChunk& ch) const {
   // Fill from a running cursor per tile (bin_start shifted by one).
   for (size_t b = tiles; b > 0; --b) ch.bin_start[b] = ch.bin_start[b - 1];
   ch.bin_start[0] = 0;
-  for (size_t i = 0; i < ch.records.size(); ++i) {
-    const BinRecord& r = ch.records[i];
-    if (ch.record_tile[i] != kSeveralTiles)
-      ch.bin_items[ch.bin_start[ch.record_tile[i] + 1]++] = r;
+  for (size_t i = 0; i < cr.records.size(); ++i) {
+    const BinRecord& r = cr.records[i];
+    if (cr.record_tile[i] != kSeveralTiles)
+      ch.bin_items[ch.bin_start[cr.record_tile[i] + 1]++] = r;
     else
       for_each_touched_tile(r, [&](size_t b) { ch.bin_items[ch.bin_start[b + 1]++] = r; });
   }

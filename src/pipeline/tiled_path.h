@@ -40,7 +40,7 @@ class TiledPath {
   // ChunkHook); finish_bins, once every chunk is binned, orders
   // the tiles for raster().
   void begin_bins(int width, int height, int sample_lo, int sample_hi);
-  void bin_chunk(FrontEndChunk& chunk) const;
+  void bin_chunk(FrontEndChunk& chunk, ChunkRecords& records) const;
   void finish_bins(const std::vector<FrontEndChunk>& chunks);
 
   // Rasterizes, depth-tests and shades every tile into fc.fb; adds the
