@@ -403,6 +403,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, std::ve
   alignas(64) int32_t group_x[3 * kTriageGroup], group_y[3 * kTriageGroup];
   alignas(64) float group_r[3 * kTriageGroup], group_depth[3 * kTriageGroup];
   const VertexSlots group{group_outcode, group_x, group_y, group_r, group_depth};
+  RecordPlanes planes[kTriageGroup];  // record_planes' output for a group
 
   for (uint64_t g = first; g < last;) {
     while (g >= triangle_base_[mesh_index + 1]) ++mesh_index;
@@ -421,6 +422,29 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, std::ve
     // the rest go through `process`, in order.
     const Mesh& mesh = scene.meshes[m];
     const uint32_t* indices = mesh.indices.data();
+    // The kept triangles inside every plane that `process` would keep as a
+    // record alone (visibility, or setup on demand) get it from
+    // record_planes, in SIMD, when the mesh has no polygon offset; the
+    // same decision as `process`, with the same bits.
+    const MaterialBinding& mat = f.fc->materials[m];
+    const bool opaque = !mat.alpha_mask && !mat.transparent;
+    const bool record_only = f.records_only && opaque;
+    const bool on_demand = f.on_demand && opaque && !own_vertex_stage_[m] && triangle_base_.back() <= UINT32_MAX;
+    const PolygonOffset& offset = mesh_params_[m].offset;
+    const bool batch_records = (record_only || on_demand) && offset.factor == 0.0f && offset.units == 0.0f;
+    const uint32_t record_index = record_only ? kNoSetupTriangle : kSetupOnDemand;
+    // Triangle g's record from record_planes.
+    auto push_planes = [&](const RecordPlanes& rp, uint64_t tri) {
+      BinRecord& r = records.emplace_back();
+      for (int k = 0; k < 3; ++k) r.x[k] = rp.x[k], r.y[k] = rp.y[k];
+      r.depth = rp.depth;
+      r.depth_offset = 0.0f;  // (polygon_offset's, without an offset)
+      r.inv_w = rp.inv_w;
+      r.id = uint32_t(tri);
+      r.mesh = uint32_t(m);
+      r.index = record_index;
+      ++chunk.records_only;
+    };
     while (g < mesh_end) {
       const size_t n = size_t(std::min<uint64_t>(kTriageGroup, mesh_end - g));
       const uint32_t* idx = indices + 3 * (g - triangle_base_[m]);
@@ -438,15 +462,25 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, std::ve
         }
         vertex_stage_simd(p, 3 * n, f.clip_from_world, f.planes, f.params, nullptr, group);
         rest = triage_triangles(kGroupCorners.data(), n, 0, group, mesh_params_[m], counts);
+        const uint64_t made = batch_records ? record_planes(kGroupCorners.data(), n, 0, group, rest, planes) : 0;
         for (; rest; rest &= rest - 1) {
           const uint64_t i = uint64_t(std::countr_zero(rest));
+          if ((made >> i) & 1) {
+            push_planes(planes[i], g + i);
+            continue;
+          }
           const uint64_t slot[3] = {3 * i, 3 * i + 1, 3 * i + 2};
           process(g + i, m, group, slot);
         }
       } else {
         rest = triage_triangles(idx, n, vertex_base_[m], vertices_, mesh_params_[m], counts);
+        const uint64_t made = batch_records ? record_planes(idx, n, vertex_base_[m], vertices_, rest, planes) : 0;
         for (; rest; rest &= rest - 1) {
           const uint64_t i = g + uint64_t(std::countr_zero(rest));
+          if ((made >> (i - g)) & 1) {
+            push_planes(planes[i - g], i);
+            continue;
+          }
           uint64_t slot[3];
           global_slots(i, m, slot);
           process(i, m, vertices_, slot);

@@ -322,6 +322,89 @@ uint64_t TriageTriangles(const TriageJob& job) {
   return scalar;
 }
 
+uint64_t RecordPlanesTarget(const uint32_t* indices, size_t n, uint64_t vertex_base, const VertexSlots& vs,
+                            uint64_t which, RecordPlanes* out) {
+  const hn::ScalableTag<double> dd;
+  const hn::Rebind<int32_t, decltype(dd)> di;
+  const hn::Rebind<float, decltype(dd)> df;
+  constexpr size_t kMax = HWY_MAX_BYTES / sizeof(double);
+  const size_t lanes = hn::Lanes(dd);
+  // The triangles to make, in order: those of `which` with every corner's
+  // outcode 0.
+  uint32_t list[64];
+  size_t count = 0;
+  uint64_t made = 0;
+  for (uint64_t m = which; m; m &= m - 1) {
+    const uint32_t t = uint32_t(__builtin_ctzll(m));
+    if (size_t(t) >= n) break;
+    const uint32_t* idx = indices + 3 * t;
+    const uint64_t v0 = vertex_base + idx[0], v1 = vertex_base + idx[1], v2 = vertex_base + idx[2];
+    if ((vs.outcode[v0] | vs.outcode[v1] | vs.outcode[v2]) != 0) continue;
+    list[count++] = t;
+    made |= uint64_t{1} << t;
+  }
+  const auto sc = hn::Set(dd, 1.0 / kSubpixelScale);
+  const auto one = hn::Set(dd, 1.0);
+  for (size_t first = 0; first < count; first += lanes) {
+    const size_t live = std::min(lanes, count - first);
+    // The corners (lanes past `live`: a valid triangle, results dropped).
+    alignas(64) int32_t cx[3][kMax], cy[3][kMax];
+    alignas(64) float cr[3][kMax], cz[3][kMax];
+    for (size_t i = 0; i < lanes; ++i) {
+      const uint32_t* idx = indices + 3 * list[first + (i < live ? i : 0)];
+      for (int k = 0; k < 3; ++k) {
+        const uint64_t g = vertex_base + idx[k];
+        cx[k][i] = vs.x[g], cy[k][i] = vs.y[g], cr[k][i] = vs.r[g], cz[k][i] = vs.depth[g];
+      }
+    }
+    hn::Vec<decltype(di)> x[3], y[3];
+    hn::Vec<decltype(df)> r[3], z[3];
+    for (int k = 0; k < 3; ++k) {
+      x[k] = hn::Load(di, cx[k]), y[k] = hn::Load(di, cy[k]);
+      r[k] = hn::Load(df, cr[k]), z[k] = hn::Load(df, cz[k]);
+    }
+    // setup_geometry: area2 = (x1 - x0)(y2 - y0) - (x2 - x0)(y1 - y0), exact
+    // in double; clockwise on screen is (0, 1, 2), or (0, 2, 1) where
+    // area2 < 0.
+    const auto to_d = [&](auto v) { return hn::PromoteTo(dd, v); };
+    const auto area2 = hn::Sub(hn::Mul(to_d(hn::Sub(x[1], x[0])), to_d(hn::Sub(y[2], y[0]))),
+                               hn::Mul(to_d(hn::Sub(x[2], x[0])), to_d(hn::Sub(y[1], y[0]))));
+    // (Masks to the int32 and float lanes, same count, other width, as
+    // TriageDouble does.)
+    const auto swap_d = hn::Lt(area2, hn::Zero(dd));
+    const auto swap_i = hn::Ne(hn::DemoteTo(di, hn::IfThenElseZero(swap_d, one)), hn::Zero(di));
+    const auto swap_f = hn::RebindMask(df, swap_i);
+    const auto bx = hn::IfThenElse(swap_i, x[2], x[1]), by = hn::IfThenElse(swap_i, y[2], y[1]);
+    const auto ex = hn::IfThenElse(swap_i, x[1], x[2]), ey = hn::IfThenElse(swap_i, y[1], y[2]);
+    const auto br = hn::IfThenElse(swap_f, r[2], r[1]), er = hn::IfThenElse(swap_f, r[1], r[2]);
+    const auto bz = hn::IfThenElse(swap_f, z[2], z[1]), ez = hn::IfThenElse(swap_f, z[1], z[2]);
+    // setup_planes: offsets of the clockwise corners from corner 0, in
+    // pixels, and make_plane's arithmetic.
+    const auto dx1 = hn::Mul(to_d(hn::Sub(bx, x[0])), sc), dy1 = hn::Mul(to_d(hn::Sub(by, y[0])), sc);
+    const auto dx2 = hn::Mul(to_d(hn::Sub(ex, x[0])), sc), dy2 = hn::Mul(to_d(hn::Sub(ey, y[0])), sc);
+    const auto inv_det = hn::Div(one, hn::Sub(hn::Mul(dx1, dy2), hn::Mul(dx2, dy1)));
+    auto plane = [&](auto a0, auto a1, auto a2, float* dvdx, float* dvdy) {
+      const auto d1 = hn::Sub(to_d(a1), to_d(a0));
+      const auto d2 = hn::Sub(to_d(a2), to_d(a0));
+      hn::Store(hn::DemoteTo(df, hn::Mul(hn::Sub(hn::Mul(d1, dy2), hn::Mul(d2, dy1)), inv_det)), df, dvdx);
+      hn::Store(hn::DemoteTo(df, hn::Mul(hn::Sub(hn::Mul(d2, dx1), hn::Mul(d1, dx2)), inv_det)), df, dvdy);
+    };
+    alignas(64) float zdx[kMax], zdy[kMax], rdx[kMax], rdy[kMax];
+    alignas(64) int32_t obx[kMax], oby[kMax], oex[kMax], oey[kMax];
+    plane(z[0], bz, ez, zdx, zdy);
+    plane(r[0], br, er, rdx, rdy);
+    hn::Store(bx, di, obx), hn::Store(by, di, oby), hn::Store(ex, di, oex), hn::Store(ey, di, oey);
+    for (size_t i = 0; i < live; ++i) {
+      RecordPlanes& o = out[list[first + i]];
+      o.x[0] = cx[0][i], o.x[1] = obx[i], o.x[2] = oex[i];
+      o.y[0] = cy[0][i], o.y[1] = oby[i], o.y[2] = oey[i];
+      o.depth = Plane{cz[0][i], zdx[i], zdy[i]};
+      o.inv_w = Plane{cr[0][i], rdx[i], rdy[i]};
+    }
+  }
+  return made;
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace catmull::detail
 HWY_AFTER_NAMESPACE();
@@ -330,6 +413,13 @@ HWY_AFTER_NAMESPACE();
 namespace catmull::detail {
 
 HWY_EXPORT(TriageTriangles);
+HWY_EXPORT(RecordPlanesTarget);
+
+uint64_t record_planes(const uint32_t* indices, size_t n, uint64_t vertex_base, const VertexSlots& vertices,
+                       uint64_t which, RecordPlanes* out) {
+  if (which == 0) return 0;
+  return HWY_DYNAMIC_DISPATCH(RecordPlanesTarget)(indices, n, vertex_base, vertices, which, out);
+}
 
 uint64_t triage_triangles(const uint32_t* indices, size_t n, uint64_t vertex_base, const VertexSlots& vertices,
                           const SetupParams& params, TriageCounts& counts) {

@@ -31,4 +31,21 @@ struct TriageCounts {
 uint64_t triage_triangles(const uint32_t* indices, size_t n, uint64_t vertex_base, const VertexSlots& vertices,
                           const SetupParams& params, TriageCounts& counts);
 
+// What setup makes of a kept triangle inside every clip plane when no
+// varying is needed (a bin record's fields): the vertices in clockwise
+// order (setup_geometry's swap) and the planes of depth and 1/w
+// (setup_planes; no polygon offset).
+struct RecordPlanes {
+  int32_t x[3], y[3];
+  Plane depth, inv_w;
+};
+
+// For the triangles t of `which` (bits of [0, n), n <= 64, each kept by
+// triage_triangles, with corners as there) whose three corners have
+// outcode 0: out[t], bit for bit what setup_geometry and setup_planes
+// give. Returns the bits of `which` it made (the others: a corner's
+// outcode is not 0, for the scalar front end).
+uint64_t record_planes(const uint32_t* indices, size_t n, uint64_t vertex_base, const VertexSlots& vertices,
+                       uint64_t which, RecordPlanes* out);
+
 }  // namespace catmull::detail
