@@ -33,8 +33,8 @@ TEST(BlockPoints, EqualsTheScalarArithmeticOnEveryTarget) {
     Case c;
     // (Some beyond 2^24, where the conversion to float rounds.)
     const int32_t range = i % 4 == 3 ? (1 << 30) : 2000000;
-    c.fx = int32_t(rng() % uint32_t(2 * range)) - range;
-    c.fy = int32_t(rng() % uint32_t(2 * range)) - range;
+    c.fx = int32_t(rng() % (2u * uint32_t(range))) - range;
+    c.fy = int32_t(rng() % (2u * uint32_t(range))) - range;
     c.pixel0 = int32_t(rng() % 4096);
     c.stride = i % 2 ? 64 : int32_t(rng() % 1000) + 8;
     const uint64_t r = (uint64_t(rng()) << 32) | rng();
