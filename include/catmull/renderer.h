@@ -35,6 +35,16 @@ struct RenderStats {
   // kSorted.
   uint64_t oit_fragments = 0;
   bool oit_overflow = false;
+  // The fast path's savings (0 on the reference path). Hierarchical Z's
+  // rejections from depth ranges alone, no sample tested (off with the
+  // overdraw AOV, which counts samples at every depth): a triangle's part
+  // of a 64x64 tile, and an 8x8 block a triangle covers.
+  uint64_t hiz_tiles_rejected = 0;
+  uint64_t hiz_blocks_rejected = 0;
+  // SetupTriangles built by setup on demand: once per tile in which a
+  // sample of the triangle passes the depth test (triangles_rasterized
+  // minus the hidden ones, plus the repeats of those over several tiles).
+  uint64_t setups_on_demand = 0;
 };
 
 // Checks what a render would be refused for, before anything is allocated:

@@ -26,7 +26,10 @@ struct alignas(64) ThreadCounters {
   uint64_t fragments = 0;
   uint64_t shaded = 0;
   uint64_t invocations = 0;  // shader runs (counted only where they differ from `shaded`: MSAA)
-  char pad[40];
+  uint64_t hiz_tiles = 0;    // RenderStats::hiz_tiles_rejected, hiz_blocks_rejected, setups_on_demand
+  uint64_t hiz_blocks = 0;
+  uint64_t setups = 0;
+  char pad[16];
 };
 static_assert(sizeof(ThreadCounters) == 64);
 

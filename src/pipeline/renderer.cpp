@@ -419,6 +419,9 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
     stats.fragments += c.fragments;
     stats.fragments_shaded += c.shaded;
     invocations += c.invocations;
+    stats.hiz_tiles_rejected += c.hiz_tiles;
+    stats.hiz_blocks_rejected += c.hiz_blocks;
+    stats.setups_on_demand += c.setups;
   }
   // At 1x every shaded sample is one shader run; under MSAA they are counted.
   if (options.shading != Shading::kNone) stats.shader_invocations = samples > 1 ? invocations : stats.fragments_shaded;

@@ -453,6 +453,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
     if (built) return;
     front_end.setup_on_demand(t, ts.built);
     built = true;
+    ++counters.setups;
   };
   // The untextured list's first n samples (ts.list_dx, list_dy: offsets;
   // list_pixel: where each goes in the tile) shaded and written.
@@ -570,6 +571,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
         }
         hidden_in_tile = hiz_rejects(func, depth_bounds(t, tx0, ty0, tw - 1, th - 1), ts.tile_min, ts.tile_max);
         if (hidden_in_tile) {
+          ++counters.hiz_tiles;
           bool tile_inside = box.min_x <= tx0 && box.max_x >= tx0 + tw - 1 && box.min_y <= ty0 && box.max_y >= ty0 + th - 1;
           for (int k = 0; k < 3 && tile_inside; ++k) {
             const PixelEdge& pe = e[k];
@@ -709,7 +711,10 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
               ++fb.overdraw[size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize)];
             }
           }
-          if (hiz && hiz_rejects(func, record_bounds, ts.zmin[b], ts.zmax[b])) continue;
+          if (hiz && hiz_rejects(func, record_bounds, ts.zmin[b], ts.zmax[b])) {
+            ++counters.hiz_blocks;
+            continue;
+          }
 
           float* zb = ts.z + size_t(b) * kBlockPixels;
           BlockDepth args;

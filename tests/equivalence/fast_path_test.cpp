@@ -43,7 +43,7 @@ namespace {
 using test::SoupKind;
 
 // A new RenderStats field or Framebuffer buffer must be compared below.
-static_assert(sizeof(RenderStats) == 12 * sizeof(uint64_t),
+static_assert(sizeof(RenderStats) == 15 * sizeof(uint64_t),
               "RenderStats changed: compare the new field in stats_differences()");
 static_assert(sizeof(Framebuffer) <= 4 * sizeof(int) + alignof(std::vector<float>) + 9 * sizeof(std::vector<float>),
               "Framebuffer changed: compare the new buffer in differences()");
@@ -129,6 +129,9 @@ void stats_differences(const RenderStats& want, const RenderStats& got, std::vec
   field("shader_invocations", want.shader_invocations, got.shader_invocations);
   field("oit_fragments", want.oit_fragments, got.oit_fragments);
   field("oit_overflow", want.oit_overflow, got.oit_overflow);
+  // (hiz_tiles_rejected, hiz_blocks_rejected and setups_on_demand count the
+  // fast path's own savings: the reference path's are 0. FastPathStats
+  // checks them.)
 }
 
 // Every way `got` differs from `want`, one line each; empty when identical.

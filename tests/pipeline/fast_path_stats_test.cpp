@@ -1,0 +1,99 @@
+// The fast path's savings in RenderStats: hierarchical Z rejects the parts
+// of screen-filling layers drawn front to back (and nothing drawn back to
+// front, nothing with the overdraw AOV, nothing on the reference path), and
+// setup on demand builds triangles only where a sample passes the depth
+// test; the image is the same either way.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "catmull/renderer.h"
+
+namespace catmull {
+namespace {
+
+// `layers` quads over the whole view, in NDC (w = 1), nearest first when
+// `front_to_back`, each a colour of its own.
+Scene layers(int count, bool front_to_back) {
+  Scene scene;
+  Mesh mesh;
+  for (int i = 0; i < count; ++i) {
+    const int layer = front_to_back ? i : count - 1 - i;
+    const float z = -0.9f + 1.6f * float(layer) / float(count);
+    const uint32_t base = uint32_t(mesh.positions.size());
+    for (glm::vec2 c : {glm::vec2(-1.2f, -1.2f), glm::vec2(1.2f, -1.2f), glm::vec2(1.2f, 1.2f), glm::vec2(-1.2f, 1.2f)}) {
+      mesh.positions.emplace_back(c.x, c.y, z);
+      mesh.normals.emplace_back(0.0f, 0.0f, -1.0f);
+      mesh.colors.emplace_back(float(layer % 3) * 0.4f, float(layer % 5) * 0.2f, 0.5f, 1.0f);
+    }
+    for (uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) mesh.indices.push_back(base + k);
+  }
+  scene.meshes.push_back(std::move(mesh));
+  return scene;
+}
+
+struct Rendered {
+  RenderStats stats;
+  std::vector<uint8_t> color;
+};
+
+Rendered render(const Scene& scene, Shading shading, RenderPath path, uint32_t aovs = kAovNone) {
+  RenderOptions o;
+  o.width = 200;
+  o.height = 150;
+  o.ndc = true;
+  o.shading = shading;
+  o.path = path;
+  o.aovs = aovs;
+  o.threads = 2;
+  Renderer renderer;
+  Framebuffer fb;
+  const auto r = renderer.render(scene, Camera{}, o, fb);
+  EXPECT_TRUE(r.ok());
+  return {r ? r.value() : RenderStats{}, fb.color};
+}
+
+TEST(FastPathStats, HierarchicalZRejectsHiddenLayers) {
+  const Scene front = layers(12, true), back = layers(12, false);
+  const Rendered f = render(front, Shading::kUnlit, RenderPath::kFast);
+  // 11 hidden layers, 2 triangles each, over 4 x 3 tiles.
+  EXPECT_GT(f.stats.hiz_tiles_rejected, 0u);
+  EXPECT_LE(f.stats.hiz_tiles_rejected, 11u * 2u * 12u);
+  // Drawn back to front, every layer is in front of what is there.
+  const Rendered b = render(back, Shading::kUnlit, RenderPath::kFast);
+  EXPECT_EQ(b.stats.hiz_tiles_rejected, 0u);
+  EXPECT_EQ(b.stats.hiz_blocks_rejected, 0u);
+  // Each sample's last writer is the nearest layer either way.
+  EXPECT_EQ(f.color, b.color);
+  // The overdraw AOV counts every covered sample: no rejection.
+  const Rendered o = render(front, Shading::kUnlit, RenderPath::kFast, kAovOverdraw);
+  EXPECT_EQ(o.stats.hiz_tiles_rejected + o.stats.hiz_blocks_rejected, 0u);
+  EXPECT_EQ(o.stats.fragments, f.stats.fragments);
+  const Rendered r = render(front, Shading::kUnlit, RenderPath::kReference);
+  EXPECT_EQ(r.stats.hiz_tiles_rejected + r.stats.hiz_blocks_rejected + r.stats.setups_on_demand, 0u);
+  EXPECT_EQ(r.color, f.color);
+  EXPECT_EQ(r.stats.fragments, f.stats.fragments);
+  EXPECT_EQ(r.stats.fragments_shaded, f.stats.fragments_shaded);
+}
+
+TEST(FastPathStats, SetupOnDemandBuildsOnlyWhatPassesTheDepthTest) {
+  const Scene front = layers(12, true), back = layers(12, false);
+  const Rendered f = render(front, Shading::kBlinn, RenderPath::kFast);
+  const Rendered b = render(back, Shading::kBlinn, RenderPath::kFast);
+  // Front to back only the nearest layer's 2 triangles pass, in at most
+  // the 12 tiles each reaches; back to front every layer does.
+  EXPECT_GT(f.stats.setups_on_demand, 0u);
+  EXPECT_LE(f.stats.setups_on_demand, 2u * 12u);
+  EXPECT_GT(b.stats.setups_on_demand, 11u * f.stats.setups_on_demand / 2u);
+  EXPECT_EQ(f.color, b.color);
+  // Visibility from the records alone (ids; the eye-depth AOV of --ndc
+  // needs the full triangle) sets nothing up.
+  const Rendered v = render(front, Shading::kNone, RenderPath::kFast, kAovId);
+  EXPECT_EQ(v.stats.setups_on_demand, 0u);
+  const Rendered r = render(front, Shading::kBlinn, RenderPath::kReference);
+  EXPECT_EQ(r.color, f.color);
+}
+
+}  // namespace
+}  // namespace catmull
