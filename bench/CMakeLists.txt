@@ -2,7 +2,7 @@
 # nothing is added to ctest.
 find_package(benchmark REQUIRED)
 
-add_library(catmull_bench_scenes STATIC scenes.cpp)
+add_library(catmull_bench_scenes STATIC scenes.cpp args.cpp)
 target_include_directories(catmull_bench_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(catmull_bench_scenes PUBLIC catmull catmull_io PRIVATE catmull_flags)
 

@@ -62,9 +62,16 @@
 #include "catmull/catmull.h"
 #include "catmull/output.h"
 #include "catmull/simd.h"
+#include "args.h"
 #include "scenes.h"
 
 namespace {
+
+using catmull::bench::median;
+using catmull::bench::ms_since;
+using catmull::bench::parse_int;
+using catmull::bench::parse_path;
+using catmull::bench::parse_simd;
 
 struct Args {
   int width = catmull::bench::kBenchWidth;
@@ -101,14 +108,6 @@ int usage(const std::string& problem) {
   return 2;
 }
 
-bool parse_int(const std::string& s, int lo, int hi, int& out) {
-  char* end = nullptr;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (end == s.c_str() || *end != '\0' || v < lo || v > hi) return false;
-  out = int(v);
-  return true;
-}
-
 // 0 on success, -1 after --help, else the exit status to return.
 int parse(int argc, char** argv, Args& a) {
   for (int i = 1; i < argc; ++i) {
@@ -135,17 +134,10 @@ int parse(int argc, char** argv, Args& a) {
     } else if (flag == "--threshold") {
       if (!parse_int(value, 0, 255, a.threshold)) return usage("--threshold takes 0..255 levels");
     } else if (flag == "--path") {
-      if (value == "fast") a.path = catmull::RenderPath::kFast;
-      else if (value == "reference") a.path = catmull::RenderPath::kReference;
-      else return usage("--path takes fast or reference");
+      if (!parse_path(value, a.path)) return usage("--path takes fast or reference");
     } else if (flag == "--simd") {
-      const std::vector<std::string> targets = catmull::simd_targets();
-      if (value != "best" && std::find(targets.begin(), targets.end(), value) == targets.end()) {
-        std::string valid;
-        for (const std::string& t : targets) valid += t + ", ";
-        return usage("--simd: unknown target " + value + " (valid: " + valid + "best)");
-      }
-      a.simd = value;
+      std::string problem;
+      if (!parse_simd(value, a.simd, problem)) return usage(problem);
     } else if (flag == "--out") {
       a.out = value;
     } else {
@@ -153,12 +145,6 @@ int parse(int argc, char** argv, Args& a) {
     }
   }
   return 0;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 // CPU time of the whole process (every thread), in ms.

@@ -32,11 +32,17 @@
 #include <vector>
 
 #include "catmull/simd.h"
+#include "args.h"
 #include "gl_peer.h"
 #include "scenes.h"
 
 namespace {
 
+using catmull::bench::median;
+using catmull::bench::ms_since;
+using catmull::bench::parse_int;
+using catmull::bench::parse_path;
+using catmull::bench::parse_simd;
 using catmull::bench::BenchScene;
 using catmull::bench::GlPeer;
 
@@ -81,14 +87,6 @@ const char* shading_name(catmull::Shading s) {
   }
 }
 
-bool parse_int(const std::string& s, int& out) {
-  char* end = nullptr;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (end == s.c_str() || *end != '\0' || v < 0 || v > 100000) return false;
-  out = int(v);
-  return true;
-}
-
 int usage(const char* problem) {
   std::fprintf(stderr,
                "catmull_peer_bench: %s\n"
@@ -129,7 +127,7 @@ int parse(int argc, char** argv, Args& a) {
       a.threads.clear();
       for (const std::string& t : split(value)) {
         int n = 0;
-        if (!parse_int(t, n) || n < 1) return usage("--threads takes counts >= 1");
+        if (!parse_int(t, 0, 100000, n) || n < 1) return usage("--threads takes counts >= 1");
         a.threads.push_back(n);
       }
     } else if (flag == "--shading") {
@@ -141,9 +139,9 @@ int parse(int argc, char** argv, Args& a) {
         else return usage("--shading takes blinn, unlit and/or none");
       }
     } else if (flag == "--frames") {
-      if (!parse_int(value, a.frames) || a.frames < 1) return usage("--frames takes N >= 1");
+      if (!parse_int(value, 0, 100000, a.frames) || a.frames < 1) return usage("--frames takes N >= 1");
     } else if (flag == "--warmup") {
-      if (!parse_int(value, a.warmup)) return usage("--warmup takes N >= 0");
+      if (!parse_int(value, 0, 100000, a.warmup)) return usage("--warmup takes N >= 0");
     } else if (flag == "--budget-s") {
       char* end = nullptr;
       a.budget_s = std::strtod(value.c_str(), &end);
@@ -153,17 +151,10 @@ int parse(int argc, char** argv, Args& a) {
       else if (value == "scanline") a.rasterizer = catmull::Rasterizer::kScanline;
       else return usage("--rasterizer takes edge or scanline");
     } else if (flag == "--path") {
-      if (value == "fast") a.path = catmull::RenderPath::kFast;
-      else if (value == "reference") a.path = catmull::RenderPath::kReference;
-      else return usage("--path takes fast or reference");
+      if (!parse_path(value, a.path)) return usage("--path takes fast or reference");
     } else if (flag == "--simd") {
-      const std::vector<std::string> targets = catmull::simd_targets();
-      if (value != "best" && std::find(targets.begin(), targets.end(), value) == targets.end()) {
-        std::string valid;
-        for (const std::string& t : targets) valid += t + ", ";
-        return usage(("--simd: unknown target " + value + " (valid: " + valid + "best)").c_str());
-      }
-      a.simd = value;
+      std::string problem;
+      if (!parse_simd(value, a.simd, problem)) return usage(problem.c_str());
     } else if (flag == "--model") {
       a.model = value;
     } else {
@@ -172,16 +163,6 @@ int parse(int argc, char** argv, Args& a) {
   }
   if (a.scenes.empty() || a.threads.empty() || a.shadings.empty()) return usage("nothing to run");
   return 0;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 // Pixels whose colour differs by more than 2 codes in some channel.

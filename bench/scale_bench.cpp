@@ -30,9 +30,16 @@
 #include <vector>
 
 #include "catmull/simd.h"
+#include "args.h"
 #include "scenes.h"
 
 namespace {
+
+using catmull::bench::median;
+using catmull::bench::ms_since;
+using catmull::bench::parse_int;
+using catmull::bench::parse_path;
+using catmull::bench::parse_simd;
 
 using catmull::bench::BenchScene;
 
@@ -54,14 +61,6 @@ int usage(const std::string& problem) {
                "         [--path fast|reference] [--simd TARGET (default best)]\n",
                problem.c_str());
   return 2;
-}
-
-bool parse_int(const std::string& s, int lo, int hi, int& out) {
-  char* end = nullptr;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (end == s.c_str() || *end != '\0' || v < lo || v > hi) return false;
-  out = int(v);
-  return true;
 }
 
 // 0 on success, -1 after --help, else the exit status to return.
@@ -99,32 +98,15 @@ int parse(int argc, char** argv, Args& a) {
     } else if (flag == "--threads") {
       if (!parse_int(value, 0, 1024, a.threads)) return usage("--threads takes N in 0..1024 (0: all cores)");
     } else if (flag == "--path") {
-      if (value == "fast") a.path = catmull::RenderPath::kFast;
-      else if (value == "reference") a.path = catmull::RenderPath::kReference;
-      else return usage("--path takes fast or reference");
+      if (!parse_path(value, a.path)) return usage("--path takes fast or reference");
     } else if (flag == "--simd") {
-      const std::vector<std::string> targets = catmull::simd_targets();
-      if (value != "best" && std::find(targets.begin(), targets.end(), value) == targets.end()) {
-        std::string valid;
-        for (const std::string& t : targets) valid += t + ", ";
-        return usage("--simd: unknown target " + value + " (valid: " + valid + "best)");
-      }
-      a.simd = value;
+      std::string problem;
+      if (!parse_simd(value, a.simd, problem)) return usage(problem);
     } else {
       return usage("unknown flag " + flag);
     }
   }
   return 0;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 double peak_rss_mib() {
