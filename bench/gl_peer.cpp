@@ -312,23 +312,10 @@ Result<void> GlPeer::upload(const Scene& scene, const Camera& camera, int width,
 
   if (fbo_ != 0 && width == width_ && height == height_) return {};
   release_targets();
-  auto make_texture = [&](GLenum internal_format, GLenum format, GLenum type) {
-    GLuint t = 0;
-    glGenTextures(1, &t);
-    glBindTexture(GL_TEXTURE_2D, t);
-    glTexImage2D(GL_TEXTURE_2D, 0, GLint(internal_format), width, height, 0, format, type, nullptr);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    return t;
-  };
-  color_tex_ = make_texture(GL_SRGB8_ALPHA8, GL_RGBA, GL_UNSIGNED_BYTE);
-  id_tex_ = make_texture(GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT);
-  eye_depth_tex_ = make_texture(GL_R32F, GL_RED, GL_FLOAT);
-  glBindTexture(GL_TEXTURE_2D, 0);
-  glGenRenderbuffers(1, &depth_rb_);
-  glBindRenderbuffer(GL_RENDERBUFFER, depth_rb_);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, width, height);
-  glBindRenderbuffer(GL_RENDERBUFFER, 0);
+  color_tex_ = gl::make_target_texture(width, height, GL_SRGB8_ALPHA8, GL_RGBA, GL_UNSIGNED_BYTE);
+  id_tex_ = gl::make_target_texture(width, height, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT);
+  eye_depth_tex_ = gl::make_target_texture(width, height, GL_R32F, GL_RED, GL_FLOAT);
+  depth_rb_ = gl::make_depth_renderbuffer(width, height);
   glGenFramebuffers(1, &fbo_);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
   glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, color_tex_, 0);

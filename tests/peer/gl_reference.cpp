@@ -336,23 +336,10 @@ Result<void> GlReference::resize_targets(int width, int height) {
     return make_error("GL reference: image size " + std::to_string(width) + "x" +
                       std::to_string(height) + " outside 1.." + std::to_string(max_size));
 
-  auto make_texture = [&](GLenum internal_format, GLenum format, GLenum type) {
-    GLuint t = 0;
-    glGenTextures(1, &t);
-    glBindTexture(GL_TEXTURE_2D, t);
-    glTexImage2D(GL_TEXTURE_2D, 0, GLint(internal_format), width, height, 0, format, type, nullptr);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    return t;
-  };
-  id_tex_ = make_texture(GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT);
-  depth_tex_ = make_texture(GL_R32F, GL_RED, GL_FLOAT);
-  color_tex_ = make_texture(GL_SRGB8_ALPHA8, GL_RGBA, GL_UNSIGNED_BYTE);
-  glBindTexture(GL_TEXTURE_2D, 0);
-  glGenRenderbuffers(1, &zbuffer_rb_);
-  glBindRenderbuffer(GL_RENDERBUFFER, zbuffer_rb_);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, width, height);
-  glBindRenderbuffer(GL_RENDERBUFFER, 0);
+  id_tex_ = gl::make_target_texture(width, height, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT);
+  depth_tex_ = gl::make_target_texture(width, height, GL_R32F, GL_RED, GL_FLOAT);
+  color_tex_ = gl::make_target_texture(width, height, GL_SRGB8_ALPHA8, GL_RGBA, GL_UNSIGNED_BYTE);
+  zbuffer_rb_ = gl::make_depth_renderbuffer(width, height);
 
   glGenFramebuffers(1, &fbo_);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_);

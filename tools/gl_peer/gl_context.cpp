@@ -115,6 +115,26 @@ GLint gl_mag_filter(TextureFilter f) {
   return f == TextureFilter::kNearest ? GL_NEAREST : GL_LINEAR;
 }
 
+GLuint make_target_texture(int width, int height, GLenum internal_format, GLenum format, GLenum type) {
+  GLuint t = 0;
+  glGenTextures(1, &t);
+  glBindTexture(GL_TEXTURE_2D, t);
+  glTexImage2D(GL_TEXTURE_2D, 0, GLint(internal_format), width, height, 0, format, type, nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glBindTexture(GL_TEXTURE_2D, 0);
+  return t;
+}
+
+GLuint make_depth_renderbuffer(int width, int height) {
+  GLuint rb = 0;
+  glGenRenderbuffers(1, &rb);
+  glBindRenderbuffer(GL_RENDERBUFFER, rb);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, width, height);
+  glBindRenderbuffer(GL_RENDERBUFFER, 0);
+  return rb;
+}
+
 void apply_conventions_state() {
   glFrontFace(GL_CW);  // clip y is negated in the vertex shader (llvmpipe-notes.md)
   glDisable(GL_CULL_FACE);

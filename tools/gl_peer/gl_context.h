@@ -48,6 +48,11 @@ GLint gl_wrap(Wrap w);
 GLint gl_min_filter(TextureFilter f);
 GLint gl_mag_filter(TextureFilter f);
 
+// A width x height render target texture (nearest filtering, one level),
+// and a float depth renderbuffer: the FBO attachments both sides read back.
+GLuint make_target_texture(int width, int height, GLenum internal_format, GLenum format, GLenum type);
+GLuint make_depth_renderbuffer(int width, int height);
+
 // The fixed state that makes GL follow conventions.md (standard depth):
 // CW front faces (y negated in the shader), no culling, LESS with writes,
 // no blending or dithering, sRGB encoding on write.
