@@ -60,9 +60,44 @@ Result<void> validate(const RenderOptions& o, const Camera& camera) {
 namespace {
 
 // validate(scene), the index ranges checked on `threads` threads of `pool`
-// when it is given (Renderer::render: a large mesh's indices are read from
-// memory every frame, faster on every core).
+// when it is given (Renderer::render: the indices are read from memory
+// every frame, faster on every core; a model of many small meshes is one
+// range split between the threads).
 Result<void> validate_scene(const Scene& scene, detail::ThreadPool* pool, int threads) {
+  // The first mesh with an index out of range (meshes.size(): none), from
+  // the largest index of each mesh's part of [begin, end) of all indices
+  // (a loop the compiler vectorizes: this runs every frame).
+  auto first_bad_mesh = [&](size_t begin, size_t end) {
+    size_t first = 0;  // mesh m's first index, counted over all meshes
+    for (size_t m = 0; m < scene.meshes.size() && first < end; ++m) {
+      const std::vector<uint32_t>& indices = scene.meshes[m].indices;
+      const size_t lo = std::max(begin, first), hi = std::min(end, first + indices.size());
+      uint32_t largest = 0;
+      for (size_t i = lo; i < hi; ++i) largest = std::max(largest, indices[i - first]);
+      if (lo < hi && largest >= scene.meshes[m].positions.size()) return m;
+      first += indices.size();
+    }
+    return scene.meshes.size();
+  };
+  size_t total = 0;
+  for (const Mesh& mesh : scene.meshes) total += mesh.indices.size();
+  size_t bad = scene.meshes.size();
+  if (pool && threads > 1 && total >= (size_t(1) << 16)) {
+    struct alignas(64) Part {
+      size_t bad = 0;
+    };
+    constexpr int kParts = 64;
+    Part part[kParts];
+    const int parts = std::min(threads, kParts);
+    pool->run(parts, [&](int k) {
+      part[k].bad = first_bad_mesh(total * size_t(k) / size_t(parts), total * size_t(k + 1) / size_t(parts));
+    });
+    for (int k = 0; k < parts; ++k) bad = std::min(bad, part[k].bad);
+  } else {
+    bad = first_bad_mesh(0, total);
+  }
+
+  // Mesh by mesh, in order: the first problem is the one reported.
   for (size_t m = 0; m < scene.meshes.size(); ++m) {
     const Mesh& mesh = scene.meshes[m];
     // Built only for a message: validation allocates nothing for a good scene.
@@ -90,29 +125,8 @@ Result<void> validate_scene(const Scene& scene, detail::ThreadPool* pool, int th
         return make_error(name() + ": material texture " + std::to_string(ref->texture) +
                           " does not exist (" + std::to_string(scene.textures.size()) + " textures)");
     }
-    // The largest index first (a loop the compiler vectorizes: this runs
-    // every frame), the first one out of range only for the message.
-    uint32_t largest = 0;
-    const size_t count = mesh.indices.size();
-    if (pool && threads > 1 && count >= (size_t(1) << 20)) {
-      struct alignas(64) Largest {
-        uint32_t value = 0;
-      };
-      constexpr int kParts = 64;
-      Largest part[kParts];
-      const int parts = std::min(threads, kParts);
-      pool->run(parts, [&](int k) {
-        const uint32_t* idx = mesh.indices.data();
-        uint32_t mx = 0;
-        for (size_t i = count * size_t(k) / size_t(parts); i < count * size_t(k + 1) / size_t(parts); ++i)
-          mx = std::max(mx, idx[i]);
-        part[k].value = mx;
-      });
-      for (int k = 0; k < parts; ++k) largest = std::max(largest, part[k].value);
-    } else {
-      for (const uint32_t i : mesh.indices) largest = std::max(largest, i);
-    }
-    if (!mesh.indices.empty() && largest >= n) {
+    // The first index out of range, only for the message.
+    if (m == bad) {
       for (size_t i = 0; i < mesh.indices.size(); ++i) {
         if (mesh.indices[i] >= n)
           return make_error(name() + ": index " + std::to_string(mesh.indices[i]) + " of triangle " +

@@ -74,5 +74,53 @@ TEST(ValidateScene, LargeMeshesAreCheckedOnEveryThread) {
   EXPECT_EQ(r.value().triangles_in, triangles);
 }
 
+TEST(ValidateScene, ManyMeshesAreCheckedAsOneRangeInMeshOrder) {
+  // Many small meshes over 2^16 indices in all: render splits their index
+  // ranges over its threads (a part boundary falls inside a mesh); the
+  // error is still the first one in mesh order, an attribute count before
+  // a later mesh's index.
+  auto scene_of = [](size_t bad_mesh, size_t bad_index, size_t short_normals_mesh) {
+    Scene scene;
+    for (size_t m = 0; m < 7; ++m) {
+      Scene one = soup(4000 + 331 * m, m == bad_mesh ? bad_index : SIZE_MAX, 999999);
+      one.meshes[0].name = "part" + std::to_string(m);
+      if (m == short_normals_mesh) one.meshes[0].normals.assign(5, glm::vec3(0.0f, 0.0f, 1.0f));
+      scene.meshes.push_back(std::move(one.meshes[0]));
+    }
+    return scene;
+  };
+  Renderer renderer;
+  Framebuffer fb;
+  for (const size_t bad_mesh : {size_t(0), size_t(3), size_t(6)}) {
+    for (const size_t bad_index : {size_t(2), size_t(6001)}) {
+      const Scene scene = scene_of(bad_mesh, bad_index, SIZE_MAX);
+      const size_t vertices = 3 * (4000 + 331 * bad_mesh);
+      const std::string want = "mesh " + std::to_string(bad_mesh) + " (part" + std::to_string(bad_mesh) +
+                               "): index 999999 of triangle " + std::to_string(bad_index / 3) +
+                               " is out of range (" + std::to_string(vertices) + " vertices)";
+      const Result<void> v = validate(scene);
+      ASSERT_FALSE(v);
+      EXPECT_EQ(v.error().message, want);
+      for (const int threads : {1, 2, 3}) {
+        const Result<RenderStats> r = renderer.render(scene, Camera{}, options(threads), fb);
+        ASSERT_FALSE(r) << threads;
+        EXPECT_EQ(r.error().message, want) << threads;
+      }
+    }
+  }
+  // Mesh 2's normals are reported before mesh 5's index, and mesh 5's
+  // index before mesh 6's normals.
+  for (const int threads : {1, 2}) {
+    const Result<RenderStats> early = renderer.render(scene_of(5, 10, 2), Camera{}, options(threads), fb);
+    ASSERT_FALSE(early);
+    EXPECT_EQ(early.error().message.rfind("mesh 2 (part2): 5 normals for", 0), 0u) << early.error().message;
+    const Result<RenderStats> late = renderer.render(scene_of(5, 10, 6), Camera{}, options(threads), fb);
+    ASSERT_FALSE(late);
+    EXPECT_EQ(late.error().message.rfind("mesh 5 (part5): index 999999 of triangle 3", 0), 0u)
+        << late.error().message;
+  }
+  EXPECT_TRUE(renderer.render(scene_of(SIZE_MAX, 0, SIZE_MAX), Camera{}, options(2), fb));
+}
+
 }  // namespace
 }  // namespace catmull
