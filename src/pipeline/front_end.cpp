@@ -149,8 +149,7 @@ namespace {
 // kept (geo, swapped), into st: one function for setup_chunk and
 // setup_on_demand, so that both give the same bits.
 void set_up_inside(const SnappedVertex s[3], const TriangleGeometry& geo, bool swapped, const ClipVertex cv[3],
-                          const SetupParams& sp, uint32_t id, uint32_t mesh, const glm::vec4& flat_color,
-                          SetupTriangle& st) {
+                   const SetupParams& sp, uint32_t id, uint32_t mesh, const glm::vec4& flat_color, SetupTriangle& st) {
   static_cast<TriangleGeometry&>(st) = geo;
   const ClipVertex* v[3] = {&cv[0], &cv[1], &cv[2]};
   setup_planes(s, v, swapped, sp, st);
@@ -274,6 +273,24 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, std::ve
   if (first >= last) return;
   size_t mesh_index = size_t(std::upper_bound(triangle_base_.begin(), triangle_base_.end(), first) - triangle_base_.begin()) - 1;
 
+  // Which of mesh m's kept triangles get a bin record alone: all of an
+  // opaque mesh's in visibility rendering from the records
+  // (FrontEndFrame::records_only), or those inside every clip plane under
+  // setup on demand (which finds a triangle from its id: every id must
+  // fit, and rebuilds from the frame's vertex arrays: not a mesh with its
+  // own vertex stage).
+  struct RecordsAlone {
+    bool all = false, inside = false;
+  };
+  auto records_alone = [&](size_t m) {
+    const MaterialBinding& mat = f.fc->materials[m];
+    const bool opaque = !mat.alpha_mask && !mat.transparent;
+    RecordsAlone r;
+    r.all = f.records_only && opaque;
+    r.inside = r.all || (f.on_demand && opaque && !own_vertex_stage_[m] && triangle_base_.back() <= UINT32_MAX);
+    return r;
+  };
+
   // Triangle g of mesh m, one by one (the scalar front end), its corners'
   // vertex-stage output at vs[slot[0..2]].
   auto process = [&](uint64_t g, size_t m, const VertexSlots& vs, const uint64_t slot[3]) {
@@ -283,9 +300,8 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, std::ve
     std::vector<SetupTriangle>& out =
         mat.transparent && o.transparency != Transparency::kUnsorted ? chunk.transparent : chunk.triangles;
     const uint64_t t = g - triangle_base_[m];
-    const bool opaque = !mat.alpha_mask && !mat.transparent;
-    // Visibility from the records alone (an opaque mesh: FrontEndFrame).
-    const bool record_only = f.records_only && opaque;
+    const RecordsAlone alone = records_alone(m);
+    const bool record_only = alone.all;
     // The fast path's bin record of a kept triangle, after `out` took it
     // (or, record_only, instead).
     auto keep = [&](const SetupTriangle& st, const std::vector<SetupTriangle>& list) {
@@ -335,9 +351,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, std::ve
       }
       // A record alone (visibility, or setup on demand): only the planes
       // of depth and 1/w, and no corner varyings.
-      // (setup_on_demand finds the triangle from its id: every id must fit.)
-      const bool on_demand = f.on_demand && opaque && !own_vertex_stage_[m] && triangle_base_.back() <= UINT32_MAX;
-      if (record_only || on_demand) {
+      if (alone.inside) {
         SetupTriangle local(geo);
         SetupParams planes_only = sp;
         planes_only.varying_mask = 0;
@@ -426,14 +440,11 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, std::ve
     // record alone (visibility, or setup on demand) get it from
     // record_planes, in SIMD, when the mesh has no polygon offset; the
     // same decision as `process`, with the same bits.
-    const MaterialBinding& mat = f.fc->materials[m];
-    const bool opaque = !mat.alpha_mask && !mat.transparent;
-    const bool record_only = f.records_only && opaque;
-    const bool on_demand = f.on_demand && opaque && !own_vertex_stage_[m] && triangle_base_.back() <= UINT32_MAX;
+    const RecordsAlone alone = records_alone(m);
     const PolygonOffset& offset = mesh_params_[m].offset;
-    const bool batch_records = (record_only || on_demand) && offset.factor == 0.0f && offset.units == 0.0f;
-    const uint32_t record_index = record_only ? kNoSetupTriangle : kSetupOnDemand;
-    // Triangle g's record from record_planes.
+    const bool batch_records = alone.inside && offset.factor == 0.0f && offset.units == 0.0f;
+    const uint32_t record_index = alone.all ? kNoSetupTriangle : kSetupOnDemand;
+    // Triangle tri's record, from record_planes.
     auto push_planes = [&](const RecordPlanes& rp, uint64_t tri) {
       BinRecord& r = records.emplace_back();
       for (int k = 0; k < 3; ++k) r.x[k] = rp.x[k], r.y[k] = rp.y[k];
