@@ -339,7 +339,7 @@ int main(int argc, char** argv) {
       }
     }
     ModeResult res;
-    res.rgba = fb.color;
+    res.rgba.assign(fb.color.begin(), fb.color.end());
     res.median_ms = median(ms);
     res.median_cpu_ms = median(cpu);
     res.invocations = stats.shader_invocations;

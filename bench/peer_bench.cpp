@@ -28,6 +28,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -166,7 +167,7 @@ int parse(int argc, char** argv, Args& a) {
 }
 
 // Pixels whose colour differs by more than 2 codes in some channel.
-size_t differing_pixels(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
+size_t differing_pixels(std::span<const uint8_t> a, std::span<const uint8_t> b) {
   size_t n = 0;
   for (size_t i = 0; i + 3 < a.size() && i + 3 < b.size(); i += 4) {
     for (int c = 0; c < 3; ++c) {
@@ -181,7 +182,7 @@ size_t differing_pixels(const std::vector<uint8_t>& a, const std::vector<uint8_t
 
 // Pixels whose triangle id differs; GL's clear value stands for catmull's
 // kNoTriangle.
-size_t differing_ids(const std::vector<uint32_t>& catmull_ids, const std::vector<uint32_t>& gl_ids) {
+size_t differing_ids(std::span<const uint32_t> catmull_ids, std::span<const uint32_t> gl_ids) {
   size_t n = std::max(catmull_ids.size(), gl_ids.size()) - std::min(catmull_ids.size(), gl_ids.size());
   for (size_t i = 0; i < catmull_ids.size() && i < gl_ids.size(); ++i) {
     const uint32_t g = gl_ids[i] == GlPeer::kClearId ? catmull::kNoTriangle : gl_ids[i];
@@ -192,8 +193,8 @@ size_t differing_ids(const std::vector<uint32_t>& catmull_ids, const std::vector
 
 // Of the pixels where both hold the same triangle, those whose eye depths
 // differ by more than 1e-4 relative.
-size_t differing_depths(const std::vector<uint32_t>& catmull_ids, const std::vector<float>& catmull_depth,
-                        const std::vector<uint32_t>& gl_ids, const std::vector<float>& gl_depth) {
+size_t differing_depths(std::span<const uint32_t> catmull_ids, std::span<const float> catmull_depth,
+                        std::span<const uint32_t> gl_ids, std::span<const float> gl_depth) {
   size_t n = 0;
   const size_t count = std::min({catmull_ids.size(), catmull_depth.size(), gl_ids.size(), gl_depth.size()});
   for (size_t i = 0; i < count; ++i) {

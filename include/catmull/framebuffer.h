@@ -2,7 +2,9 @@
 // a render at the same size and AOV set allocates nothing.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <new>
 #include <vector>
 
 #include "catmull/options.h"
@@ -11,19 +13,51 @@ namespace catmull {
 
 inline constexpr uint32_t kNoTriangle = 0xFFFFFFFFu;
 
+// The allocator of the render targets: storage aligned to a cache line
+// (64 bytes). The fast path writes its finished tiles out with streaming
+// stores, a whole cache line at a time where the row allows; on storage 16
+// bytes off a line (what malloc gives) every tile row began and ended in a
+// part of one, and those writes ran at a quarter of the speed.
+template <class T>
+struct CacheLineAllocator {
+  using value_type = T;
+  static constexpr std::size_t kAlignment = 64;
+
+  CacheLineAllocator() noexcept = default;
+  template <class U>
+  CacheLineAllocator(const CacheLineAllocator<U>&) noexcept {}
+
+  T* allocate(std::size_t n) {
+    return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(kAlignment)));
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+    ::operator delete(p, n * sizeof(T), std::align_val_t(kAlignment));
+  }
+  template <class U>
+  bool operator==(const CacheLineAllocator<U>&) const noexcept {
+    return true;
+  }
+};
+
+// A render target's samples: a std::vector (data, size, iteration and
+// comparison work as for one), on cache-line-aligned storage. To copy one
+// into a plain vector: std::vector<T>(v.begin(), v.end()).
+template <class T>
+using TargetVector = std::vector<T, CacheLineAllocator<T>>;
+
 struct Framebuffer {
   int width = 0;
   int height = 0;
   uint32_t aovs = kAovNone;  // which AOV buffers below are live
 
   // Row 0 is the top image row. Index of pixel (x, y): y * width + x.
-  std::vector<uint8_t> color;      // RGBA8, sRGB-encoded, straight alpha (4 per pixel)
-  std::vector<float> zbuffer;      // float32 window depth, the z-buffer itself
-  std::vector<float> depth;        // kAovDepth: eye-space depth along the view axis
-  std::vector<uint32_t> id;        // kAovId
-  std::vector<float> bary;         // kAovBary: (b1, b2) per pixel
-  std::vector<float> normal;       // kAovNormal: (x, y, z) per pixel
-  std::vector<uint32_t> overdraw;  // kAovOverdraw
+  TargetVector<uint8_t> color;      // RGBA8, sRGB-encoded, straight alpha (4 per pixel)
+  TargetVector<float> zbuffer;      // float32 window depth, the z-buffer itself
+  TargetVector<float> depth;        // kAovDepth: eye-space depth along the view axis
+  TargetVector<uint32_t> id;        // kAovId
+  TargetVector<float> bary;         // kAovBary: (b1, b2) per pixel
+  TargetVector<float> normal;       // kAovNormal: (x, y, z) per pixel
+  TargetVector<uint32_t> overdraw;  // kAovOverdraw
 
   // Multisampled targets (RenderOptions::msaa or ssaa above 1), released
   // otherwise: `samples` per pixel, sample s of pixel p at p * samples + s,
@@ -32,8 +66,8 @@ struct Framebuffer {
   // the single-sample AOV pass when one ran (any AOV asked), else the clear
   // value.
   int samples = 1;
-  std::vector<uint8_t> sample_color;  // RGBA8, sRGB-encoded, straight alpha (4 per sample)
-  std::vector<float> sample_zbuffer;  // float32 window depth per sample
+  TargetVector<uint8_t> sample_color;  // RGBA8, sRGB-encoded, straight alpha (4 per sample)
+  TargetVector<float> sample_zbuffer;  // float32 window depth per sample
 
   size_t pixel_count() const { return size_t(width) * size_t(height); }
 };

@@ -10,9 +10,9 @@ namespace catmull::detail {
 namespace {
 
 template <class T>
-void prepare(std::vector<T>& v, bool live, size_t n, T value, bool clear) {
+void prepare(TargetVector<T>& v, bool live, size_t n, T value, bool clear) {
   if (!live) {
-    std::vector<T>().swap(v);
+    TargetVector<T>().swap(v);
     return;
   }
   v.resize(n);
@@ -51,7 +51,7 @@ void prepare_framebuffer(Framebuffer& fb, int width, int height, uint32_t aovs,
       for (size_t i = 0; i < ns; ++i) std::memcpy(fb.sample_color.data() + i * 4, &bg, 4);
     }
   } else {
-    std::vector<uint8_t>().swap(fb.sample_color);
+    TargetVector<uint8_t>().swap(fb.sample_color);
   }
   prepare(fb.sample_zbuffer, samples > 1, ns, depth_clear, clear);
 }

@@ -145,21 +145,31 @@ inline bool hiz_rejects(DepthFunc func, DepthBounds b, float smin, float smax) {
   return false;
 }
 
-// Copies `bytes` from src to dst with non-temporal stores where dst and
-// bytes are 16-byte aligned (else memcpy). The tiles write their colour and
-// depth out once, at the end, into lines no one reads this frame: streaming
-// them skips reading each line into the cache first, which was a fifth of
-// a frame of screen-filling layers. (for_each_tile fences before the join.)
+// Copies `bytes` from src to dst, the cache lines of dst that it covers
+// whole with non-temporal stores, the rest (a partial first and last line)
+// with plain ones. The tiles write their colour and depth out once, at the
+// end, into lines no one reads this frame: streaming them skips reading each
+// line into the cache first, which was a fifth of a frame of screen-filling
+// layers. A streamed line must be whole: one written in part costs the
+// memory a read-modify-write (16-byte-misaligned rows wrote at a quarter of
+// the speed of aligned ones). (for_each_tile fences before the join.)
 inline void stream_copy(void* dst, const void* src, size_t bytes) {
 #if defined(__SSE2__)
-  if ((reinterpret_cast<uintptr_t>(dst) & 15) == 0 && bytes % 16 == 0) {
-    auto* d = static_cast<__m128i*>(dst);
-    const auto* s = static_cast<const uint8_t*>(src);
-    for (size_t i = 0; i < bytes / 16; ++i) _mm_stream_si128(d + i, _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + 16 * i)));
-    return;
+  auto* d = static_cast<uint8_t*>(dst);
+  const auto* s = static_cast<const uint8_t*>(src);
+  const uintptr_t a = reinterpret_cast<uintptr_t>(d);
+  const size_t head = std::min(bytes, size_t((64 - a % 64) % 64));
+  const size_t lines = (bytes - head) / 64;
+  std::memcpy(d, s, head);
+  d += head, s += head;
+  for (size_t i = 0; i < lines; ++i, d += 64, s += 64) {
+    for (int k = 0; k < 64; k += 16)
+      _mm_stream_si128(reinterpret_cast<__m128i*>(d + k), _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + k)));
   }
-#endif
+  std::memcpy(d, s, bytes - head - 64 * lines);
+#else
   std::memcpy(dst, src, bytes);
+#endif
 }
 
 }  // namespace

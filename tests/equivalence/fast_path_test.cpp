@@ -76,7 +76,7 @@ std::string show(float v) {
 }
 
 template <class T>
-std::string show_pixel(const std::vector<T>& v, size_t pixel, int channels) {
+std::string show_pixel(const TargetVector<T>& v, size_t pixel, int channels) {
   std::string s = channels > 1 ? "(" : "";
   for (int c = 0; c < channels; ++c) {
     if (c) s += ", ";
@@ -89,7 +89,7 @@ std::string show_pixel(const std::vector<T>& v, size_t pixel, int channels) {
 // NaN payloads count): how many values, and the first differing pixel with
 // both values.
 template <class T>
-void diff_buffer(const char* name, const std::vector<T>& want, const std::vector<T>& got, int width,
+void diff_buffer(const char* name, const TargetVector<T>& want, const TargetVector<T>& got, int width,
                  int channels, std::vector<std::string>& out) {
   if (want.size() != got.size()) {
     out.push_back(std::string(name) + ": " + std::to_string(got.size()) + " values, reference has " +

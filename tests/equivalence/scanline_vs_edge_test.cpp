@@ -43,12 +43,12 @@ constexpr int kWidth = 800;   // 29 bands of 16 rows: every thread count
 constexpr int kHeight = 450;  // below gets several bands each
 
 template <class T>
-bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+bool same_bytes(const TargetVector<T>& a, const TargetVector<T>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
 template <class T>
-size_t differing(const std::vector<T>& a, const std::vector<T>& b) {
+size_t differing(const TargetVector<T>& a, const TargetVector<T>& b) {
   if (a.size() != b.size()) return std::max(a.size(), b.size());
   size_t n = 0;
   for (size_t i = 0; i < a.size(); ++i) n += std::memcmp(&a[i], &b[i], sizeof(T)) != 0;

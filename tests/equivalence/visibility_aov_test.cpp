@@ -17,7 +17,7 @@ struct TargetGuard {
 };
 
 template <class T>
-bool same(const std::vector<T>& a, const std::vector<T>& b) {
+bool same(const TargetVector<T>& a, const TargetVector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
 }
 

@@ -45,6 +45,7 @@
 #include <cstdio>
 #include <numbers>
 #include <random>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -353,7 +354,7 @@ std::vector<uint8_t> exact_masks(const std::vector<glm::vec3>& ndc, int width, i
 
 // Per pixel, a bit per sample whose stored red byte is white (the scenes
 // store only 0 and 255); empty when the per-sample colours are absent.
-std::vector<uint8_t> sample_masks(const std::vector<uint8_t>& sample_color, size_t pixels) {
+std::vector<uint8_t> sample_masks(std::span<const uint8_t> sample_color, size_t pixels) {
   std::vector<uint8_t> mask;
   if (sample_color.size() != pixels * kSamples * 4) return mask;
   mask.resize(pixels, 0);

@@ -3,6 +3,7 @@
 // This executable counts every operator new.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -28,6 +29,15 @@ void* operator new(std::size_t n) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+// The aligned forms (the render targets' CacheLineAllocator uses them).
+void* operator new(std::size_t n, std::align_val_t a) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  void* p = nullptr;
+  if (posix_memalign(&p, std::max(sizeof(void*), std::size_t(a)), n ? n : 1) == 0) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 namespace catmull {
 namespace {
@@ -87,6 +97,10 @@ TEST(Allocation, CounterSeesAllocations) {
   auto* v = new std::vector<int>(100);
   delete v;
   EXPECT_GE(g_allocations.load() - before, 2);
+  // ...or one that misses the aligned allocations of the render targets.
+  const long aligned_before = g_allocations.load();
+  TargetVector<float> target(100);
+  EXPECT_EQ(g_allocations.load() - aligned_before, 1);
 }
 
 // Transparent surfaces: the A-buffer's lists, the sorted order and the

@@ -35,7 +35,7 @@ Scene layers(int count, bool front_to_back) {
 
 struct Rendered {
   RenderStats stats;
-  std::vector<uint8_t> color;
+  TargetVector<uint8_t> color;
 };
 
 Rendered render(const Scene& scene, Shading shading, RenderPath path, uint32_t aovs = kAovNone) {

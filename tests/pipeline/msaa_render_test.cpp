@@ -44,7 +44,7 @@ RenderOptions ndc_options(int width, int height) {
 // ---- comparisons -------------------------------------------------------------------
 
 template <class T>
-void diff_buffer(const char* name, const std::vector<T>& want, const std::vector<T>& got, std::vector<std::string>& out) {
+void diff_buffer(const char* name, const TargetVector<T>& want, const TargetVector<T>& got, std::vector<std::string>& out) {
   if (want.size() != got.size()) {
     out.push_back(std::string(name) + ": size " + std::to_string(got.size()) + ", expected " +
                   std::to_string(want.size()));

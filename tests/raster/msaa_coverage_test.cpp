@@ -36,6 +36,7 @@
 #include <numbers>
 #include <random>
 #include <sstream>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -295,7 +296,7 @@ SampleReference rasterize_per_sample(const Soup& soup, int n, DepthFunc func, bo
 }
 
 // Where two per-sample depth buffers differ, bit for bit: "" when identical.
-std::string depth_differences(const std::vector<float>& want, const std::vector<float>& got, int width, int n) {
+std::string depth_differences(const std::vector<float>& want, std::span<const float> got, int width, int n) {
   if (want.size() != got.size())
     return "size " + std::to_string(got.size()) + ", expected " + std::to_string(want.size());
   size_t bad = 0;
@@ -315,7 +316,7 @@ std::string depth_differences(const std::vector<float>& want, const std::vector<
 
 // Where the per-sample colours differ from those of the triangles that
 // `winner` names (transparent black where none): "" when identical.
-std::string color_differences(const std::vector<int>& winner, const std::vector<uint8_t>& got, int width, int n) {
+std::string color_differences(const std::vector<int>& winner, std::span<const uint8_t> got, int width, int n) {
   if (got.size() != winner.size() * 4)
     return "size " + std::to_string(got.size()) + ", expected " + std::to_string(winner.size() * 4);
   size_t bad = 0;
