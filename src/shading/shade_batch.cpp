@@ -139,25 +139,26 @@ HWY_INLINE V3 Add3(const V3& a, const V3& b) {
 // std::max(x, 0.0f): x unless x < 0 (NaN and -0 pass through).
 HWY_INLINE VF MaxZero(DF d, VF x) { return hn::IfThenElse(hn::Lt(x, hn::Zero(d)), hn::Zero(d), x); }
 
-// safe_normalize: v / sqrt(len2), or 0 unless 0 < len2 < inf.
+// safe_normalize: v * (1 / sqrt(len2)), or 0 unless 0 < len2 < inf.
 HWY_INLINE V3 SafeNormalize(DF d, const V3& v) {
   const VF len2 = Dot(v, v);
   const auto ok = hn::And(hn::Lt(hn::Zero(d), len2), hn::Lt(len2, hn::Inf(d)));
-  const VF len = hn::Sqrt(len2);
-  return {hn::IfThenElseZero(ok, hn::Div(v.x, len)), hn::IfThenElseZero(ok, hn::Div(v.y, len)),
-          hn::IfThenElseZero(ok, hn::Div(v.z, len))};
+  const VF inv = hn::Div(hn::Set(d, 1.0f), hn::Sqrt(len2));
+  return {hn::IfThenElseZero(ok, hn::Mul(v.x, inv)), hn::IfThenElseZero(ok, hn::Mul(v.y, inv)),
+          hn::IfThenElseZero(ok, hn::Mul(v.z, inv))};
 }
 
-// Lighting::view_dir for a finite eye: (eye - p) / length, or L when the
-// length is not > 0.
+// Lighting::view_dir for a finite eye: (eye - p) * (1 / length), or L when
+// the length is not > 0.
 HWY_INLINE V3 ViewDir(DF d, const BatchContext& c, const V3& p) {
   const V3 v = {hn::Sub(hn::Set(d, c.eye.x), p.x), hn::Sub(hn::Set(d, c.eye.y), p.y),
                 hn::Sub(hn::Set(d, c.eye.z), p.z)};
   const VF len = hn::Sqrt(Dot(v, v));
   const auto ok = hn::Gt(len, hn::Zero(d));
-  return {hn::IfThenElse(ok, hn::Div(v.x, len), hn::Set(d, c.light_dir.x)),
-          hn::IfThenElse(ok, hn::Div(v.y, len), hn::Set(d, c.light_dir.y)),
-          hn::IfThenElse(ok, hn::Div(v.z, len), hn::Set(d, c.light_dir.z))};
+  const VF inv = hn::Div(hn::Set(d, 1.0f), len);
+  return {hn::IfThenElse(ok, hn::Mul(v.x, inv), hn::Set(d, c.light_dir.x)),
+          hn::IfThenElse(ok, hn::Mul(v.y, inv), hn::Set(d, c.light_dir.y)),
+          hn::IfThenElse(ok, hn::Mul(v.z, inv), hn::Set(d, c.light_dir.z))};
 }
 
 // x > 0 ? (x < 1 ? x : 1) : 0, NaN -> 0.

@@ -28,7 +28,7 @@ struct Lighting {
     if (eye_at_infinity) return light_dir;
     const glm::vec3 v = eye - p;
     const float len = glm::length(v);
-    return len > 0.0f ? v / len : light_dir;
+    return len > 0.0f ? v * (1.0f / len) : light_dir;  // (one division: see safe_normalize)
   }
 };
 
@@ -47,7 +47,11 @@ glm::vec3 phong(const glm::vec3& base, const glm::vec3& n, const glm::vec3& l,
 inline glm::vec3 safe_normalize(const glm::vec3& v) {
   const float len2 = glm::dot(v, v);
   if (!(len2 > 0.0f) || !std::isfinite(len2)) return glm::vec3(0.0f);
-  return v / std::sqrt(len2);
+  // Times the reciprocal length, as glm::normalize (v * inversesqrt): one
+  // division where v / len takes three, and the divider is what limits a
+  // shading kernel (Blinn-Phong normalises three vectors a sample). The
+  // reciprocal stays finite for every len2 that gets here.
+  return v * (1.0f / std::sqrt(len2));
 }
 
 // Linear [0, 1] (clamped) to 8-bit sRGB, rounded to nearest.
