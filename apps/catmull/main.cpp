@@ -220,21 +220,22 @@ const char* path_name(const catmull::RenderOptions& o) {
 
 // --stats: "catmull: stats path=P simd=T triangles_in=... fragments_shaded=N samples=S
 // shader_invocations=I oit_fragments=F oit_overflow=0|1 hiz_tiles_rejected=H
-// hiz_blocks_rejected=B setups_on_demand=D", after `prefix` ("" or "view=I ").
+// hiz_blocks_rejected=B setups_on_demand=D shading_skipped=K", after `prefix` ("" or "view=I ").
 void print_stats(const std::string& prefix, const catmull::RenderOptions& o, const catmull::RenderStats& s) {
   std::printf(
       "catmull: stats %spath=%s simd=%s triangles_in=%llu triangles_nonfinite=%llu "
       "triangles_clipped=%llu triangles_culled=%llu triangles_degenerate=%llu triangles_empty=%llu "
       "triangles_rasterized=%llu fragments=%llu fragments_shaded=%llu samples=%d "
       "shader_invocations=%llu oit_fragments=%llu oit_overflow=%d hiz_tiles_rejected=%llu "
-      "hiz_blocks_rejected=%llu setups_on_demand=%llu\n",
+      "hiz_blocks_rejected=%llu setups_on_demand=%llu shading_skipped=%llu\n",
       prefix.c_str(), path_name(o), catmull::simd_target().c_str(), (unsigned long long)s.triangles_in,
       (unsigned long long)s.triangles_nonfinite, (unsigned long long)s.triangles_clipped,
       (unsigned long long)s.triangles_culled, (unsigned long long)s.triangles_degenerate,
       (unsigned long long)s.triangles_empty, (unsigned long long)s.triangles_rasterized, (unsigned long long)s.fragments,
       (unsigned long long)s.fragments_shaded, o.samples(), (unsigned long long)s.shader_invocations,
       (unsigned long long)s.oit_fragments, s.oit_overflow ? 1 : 0, (unsigned long long)s.hiz_tiles_rejected,
-      (unsigned long long)s.hiz_blocks_rejected, (unsigned long long)s.setups_on_demand);
+      (unsigned long long)s.hiz_blocks_rejected, (unsigned long long)s.setups_on_demand,
+      (unsigned long long)s.shading_skipped);
 }
 
 // "[########............] 12/40 views" on stderr, redrawn in place with

@@ -26,9 +26,10 @@ struct RenderStats {
   uint64_t triangles_rasterized = 0; // set up and sent to the rasterizer (after clipping)
   uint64_t fragments = 0;            // samples covered
   uint64_t fragments_shaded = 0;     // samples that passed the depth test
-  // Colour shader runs: one per shaded sample at 1x and under SSAA, one
-  // per pixel per triangle under MSAA; 0 with Shading::kNone. (Under MSAA
-  // `fragments` and `fragments_shaded` count samples of the colour pass.)
+  // Colour shader runs: one per shaded sample at 1x and under SSAA (less
+  // shading_skipped), one per pixel per triangle under MSAA; 0 with
+  // Shading::kNone. (Under MSAA `fragments` and `fragments_shaded` count
+  // samples of the colour pass.)
   uint64_t shader_invocations = 0;
   // Transparency::kOit: fragments stored in the lists; overflow: the
   // budget was exceeded and the frame's transparent surfaces fell back to
@@ -43,8 +44,15 @@ struct RenderStats {
   uint64_t hiz_blocks_rejected = 0;
   // SetupTriangles built by setup on demand: once per tile in which a
   // sample of the triangle passes the depth test (triangles_rasterized
-  // minus the hidden ones, plus the repeats of those over several tiles).
+  // minus the hidden ones, plus the repeats of those over several tiles);
+  // under deferred shading (below), once per tile in which it still owns a
+  // pixel when the tile is shaded.
   uint64_t setups_on_demand = 0;
+  // Deferred shading (1x, the built-in shaders of opaque untextured
+  // materials, no depth, bary or normal AOV): samples that passed the depth
+  // test and were covered again, by a later triangle, before their tile was
+  // shaded, so were never shaded. fragments_shaded still counts them.
+  uint64_t shading_skipped = 0;
 };
 
 // Checks what a render would be refused for, before anything is allocated:

@@ -29,7 +29,8 @@ struct alignas(64) ThreadCounters {
   uint64_t hiz_tiles = 0;    // RenderStats::hiz_tiles_rejected, hiz_blocks_rejected, setups_on_demand
   uint64_t hiz_blocks = 0;
   uint64_t setups = 0;
-  char pad[16];
+  uint64_t deferred_skipped = 0;  // RenderStats::shading_skipped
+  char pad[8];
 };
 static_assert(sizeof(ThreadCounters) == 64);
 

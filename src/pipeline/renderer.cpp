@@ -436,9 +436,12 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
     stats.hiz_tiles_rejected += c.hiz_tiles;
     stats.hiz_blocks_rejected += c.hiz_blocks;
     stats.setups_on_demand += c.setups;
+    stats.shading_skipped += c.deferred_skipped;
   }
-  // At 1x every shaded sample is one shader run; under MSAA they are counted.
-  if (options.shading != Shading::kNone) stats.shader_invocations = samples > 1 ? invocations : stats.fragments_shaded;
+  // At 1x every shaded sample is one shader run, but those deferred shading
+  // skipped; under MSAA they are counted.
+  if (options.shading != Shading::kNone)
+    stats.shader_invocations = samples > 1 ? invocations : stats.fragments_shaded - stats.shading_skipped;
 
   // ---- transparent surfaces, over the opaque colour and depth -----------------
   if (TransparentPass::needed(chunks)) {

@@ -215,6 +215,30 @@ struct TiledPath::TileState {
   // The SetupTriangle of the record being drawn, when it is kept for setup
   // on demand (built once a sample of it passes the depth test).
   SetupTriangle built;
+  // Deferred shading (raster_tile's `defer`): a batch-shaded record's
+  // samples that pass the depth test take their pixels (owner: an index
+  // into deferred[], where `owned` has the pixel's bit), and the tile's
+  // pixels are shaded once, by their last owners, when the tile is done or
+  // before a record that writes colour another way (resolve). A block whose
+  // owned pixels all have one owner has it in block_owner (else kMixed).
+  // resolve's lists: each owner's blocks of its own (head, next_block), and
+  // the pixels of the mixed blocks sorted by owner (by_owner, first: a
+  // counting sort).
+  struct Deferred {
+    const FrontEndChunk* ch;
+    const BinRecord* rec;
+  };
+  static constexpr int kMaxDeferred = kTileSize * kTileSize;
+  Deferred deferred[kMaxDeferred];
+  int deferred_n = 0;
+  alignas(64) uint32_t owner[kTileSize * kTileSize];  // row-major, as color
+  uint64_t owned[kBlocksPerTile];
+  static constexpr int32_t kMixed = -1;
+  int32_t block_owner[kBlocksPerTile];
+  int16_t head[kMaxDeferred];
+  int16_t next_block[kBlocksPerTile];
+  uint32_t first[kMaxDeferred + 1];
+  uint16_t by_owner[kTileSize * kTileSize];
   // raster_tile's last tile, whose colour and depths (color, z) are still
   // to be written to *pending_fb (write_out): -1 when none. Deferred until
   // the thread has claimed its next tile, because the claim (an atomic
@@ -472,6 +496,133 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
     for (int i = 0; i < n; ++i) std::memcpy(ts.color + 4 * size_t(ts.list_pixel[i]), &ts.list_rgba[i], 4);
   };
 
+  // Deferred shading. A pixel's colour is its last depth-passing writer's,
+  // and the batch shader's colour is a function of the triangle and the
+  // pixel alone, so the records that shade as a batch (opaque, untextured,
+  // a built-in shader) only take their pixels, and each pixel is shaded
+  // once, by its owner at the end: an overwritten sample is never shaded
+  // and a triangle that keeps no pixel is never set up. Not with an AOV
+  // that reads the triangle per sample (depth, bary, normal).
+  const bool defer = shade && can_shade_batch(o.shading) && fb.depth.empty() && fb.bary.empty() && fb.normal.empty();
+  std::fill(std::begin(ts.owned), std::end(ts.owned), uint64_t{0});
+  ts.deferred_n = 0;
+  // The owned pixels shaded by their owners, owner by owner: the blocks of
+  // one owner on that owner's list, the pixels of mixed blocks by a
+  // counting sort (in block and bit order, as block << 6 | bit); then each
+  // owner's pixels in one block shaded in place when they are dense, as the
+  // blocks' own path does, else onto its list. (Which pixels are shaded
+  // together does not change a colour: each is its own lane.)
+  auto resolve = [&] {
+    const int n = ts.deferred_n;
+    if (n == 0) return;
+    auto owner_of = [&](int b, int p) {
+      return ts.owner[(b / kTileBlocks * kBlockSize + p / kBlockSize) * kTileSize + b % kTileBlocks * kBlockSize +
+                      p % kBlockSize];
+    };
+    std::fill_n(ts.head, n, int16_t{-1});
+    std::fill_n(ts.first, n + 1, 0u);
+    bool mixed = false;
+    for (int b = 0; b < kBlocksPerTile; ++b) {
+      if (ts.owned[b] == 0) continue;
+      if (const int32_t whole = ts.block_owner[b]; whole != TileState::kMixed) {
+        ts.next_block[b] = ts.head[whole];
+        ts.head[whole] = int16_t(b);
+        continue;
+      }
+      mixed = true;
+      for (uint64_t m = ts.owned[b]; m; m &= m - 1) ++ts.first[owner_of(b, std::countr_zero(m)) + 1];
+    }
+    if (mixed) {
+      for (int i = 0; i < n; ++i) ts.first[i + 1] += ts.first[i];
+      for (int b = 0; b < kBlocksPerTile; ++b) {
+        if (ts.owned[b] == 0 || ts.block_owner[b] != TileState::kMixed) continue;
+        for (uint64_t m = ts.owned[b]; m; m &= m - 1) {
+          const int p = std::countr_zero(m);
+          ts.by_owner[ts.first[owner_of(b, p)]++] = uint16_t(b << 6 | p);
+        }
+      }
+    }
+    // (first[i] is now where owner i's pixels end, first[i - 1] where they begin.)
+    uint32_t begin = 0;
+    for (int i = 0; i < n; ++i) {
+      const uint32_t end = ts.first[i];
+      if (begin == end && ts.head[i] < 0) continue;
+      const BinRecord& t = *ts.deferred[i].rec;
+      bool built = t.index != kSetupOnDemand;
+      build(t, built);
+      const ShadeBatch sb = batch_of(full_of(*ts.deferred[i].ch, t));
+      int list_n = 0;
+      auto shade_part = [&](int b, uint64_t pass) {
+        const int count = bit_count(pass);
+        counters.deferred_skipped -= uint64_t(count);
+        const int x0 = tx0 + b % kTileBlocks * kBlockSize, y0 = ty0 + b / kTileBlocks * kBlockSize;
+        const int32_t fx = int32_t(sample_fixed(x0) - t.x[0]), fy = int32_t(sample_fixed(y0) - t.y[0]);
+        if (count > kBlockPixels / 2) {
+          shade_block(sb, fx, fy, pass, color_at(x0, y0), 4 * size_t(kTileSize));
+          return;
+        }
+        if (list_n > TileState::kListCap - kBlockPixels) {
+          shade_list(sb, list_n);
+          list_n = 0;
+        }
+        list_n += kernels.points(fx, fy, int32_t(tile_index(x0, y0)), kTileSize, pass, ts.list_dx + list_n,
+                                 ts.list_dy + list_n, ts.list_pixel + list_n);
+      };
+      for (int b = ts.head[i]; b >= 0; b = ts.next_block[b]) shade_part(b, ts.owned[b]);
+      for (uint32_t j = begin; j < end;) {
+        const int b = ts.by_owner[j] >> 6;
+        uint64_t pass = 0;
+        for (; j < end && ts.by_owner[j] >> 6 == b; ++j) pass |= uint64_t{1} << (ts.by_owner[j] & 63);
+        shade_part(b, pass);
+      }
+      if (list_n) shade_list(sb, list_n);
+      begin = end;
+    }
+    std::fill(std::begin(ts.owned), std::end(ts.owned), uint64_t{0});
+    ts.deferred_n = 0;
+  };
+  // Record t's index in ts.deferred, given it at its first owned pixel
+  // (`index` < 0 until then).
+  auto owner_index = [&](const FrontEndChunk& ch, const BinRecord& t, int& index) {
+    if (index < 0) {
+      if (ts.deferred_n == TileState::kMaxDeferred) resolve();
+      index = ts.deferred_n++;
+      ts.deferred[index] = TileState::Deferred{&ch, &t};
+    }
+    return uint32_t(index);
+  };
+  // Block b's pixels `pass` (a nonempty mask) to owner `index`. While one
+  // owner has all of a block's owned pixels, block_owner says so and the
+  // pixels' owner entries are not written; they are, for every owned
+  // pixel, once a second owner comes (a screen-filling layer's blocks are
+  // taken whole, and writing 64 entries a block cost a tenth of its frame).
+  auto write_owner = [&](int b, uint64_t bits, uint32_t index) {
+    uint32_t* row = ts.owner + tile_index(tx0 + b % kTileBlocks * kBlockSize, ty0 + b / kTileBlocks * kBlockSize);
+    for (int r = 0; r < kBlockSize; ++r, row += kTileSize) {
+      const uint32_t byte = uint32_t(bits >> (kBlockSize * r)) & 0xFFu;
+      if (byte == 0xFFu) {
+        for (int c = 0; c < kBlockSize; ++c) row[c] = index;
+      } else {
+        for (uint32_t m = byte; m; m &= m - 1) row[std::countr_zero(m)] = index;
+      }
+    }
+  };
+  auto own = [&](int b, uint64_t pass, uint32_t index) {
+    counters.deferred_skipped += uint64_t(bit_count(pass));
+    const uint64_t others = ts.owned[b] & ~pass;
+    ts.owned[b] |= pass;
+    if (others == 0) {
+      ts.block_owner[b] = int32_t(index);  // every owned pixel is index's
+      return;
+    }
+    if (ts.block_owner[b] == int32_t(index)) return;  // still so
+    if (ts.block_owner[b] != TileState::kMixed) {
+      write_owner(b, others, uint32_t(ts.block_owner[b]));
+      ts.block_owner[b] = TileState::kMixed;
+    }
+    write_owner(b, pass, index);
+  };
+
   // A tiny triangle's pixels [x_lo, x_hi] x [y_lo, y_hi] of this tile, one
   // by one: visibility rendering of an opaque material from the record
   // alone; the batch shader's materials with their passing pixels shaded
@@ -488,6 +639,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
     const bool writes = o.depth_write && !mat.transparent;
     const SetupTriangle& full = full_of(ch, t);  // (a reference: read only when used)
     bool built = t.index != kSetupOnDemand;
+    const bool deferred = defer && batch;
+    int index = -1;  // deferred: t's owner index, once it has one
     int n = 0;  // batch: passing pixels so far, on the untextured list
     for (int y = y_lo; y <= y_hi; ++y) {
       for (int x = x_lo; x <= x_hi; ++x) {
@@ -503,13 +656,15 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
         const float dx = offset_x(t, x), dy = offset_y(t, y);
         const float z = std::clamp(t.depth.at(dx, dy) + t.depth_offset, 0.0f, 1.0f);
         if (!depth_passes(func, z, *zslot)) continue;
-        if (!record_only) build(t, built);
+        if (!record_only && !deferred) build(t, built);
         if (record_only || batch) {
           if (o.depth_write) *zslot = z;
           ++counters.shaded;
           if (id_aov) ts.id[tile_index(x, y)] = t.id;
           if (record_only) {
             if (depth_aov) ts.depth[tile_index(x, y)] = 1.0f / t.inv_w.at(dx, dy);  // fragment_aovs' w
+          } else if (deferred) {
+            own(b, uint64_t{1} << ((ly % kBlockSize) * kBlockSize + lx % kBlockSize), owner_index(ch, t, index));
           } else {
             fragment_aovs(fc, full, x, y, depth_at(x, y));
             ts.list_dx[n] = dx, ts.list_dy[n] = dy, ts.list_pixel[n] = int32_t(tile_index(x, y));
@@ -543,6 +698,9 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
       if (end - it > 4) __builtin_prefetch(it + 4);
       const BinRecord& t = *it;
       const MaterialBinding& mat = fc.materials[t.mesh];
+      // A record that does not shade as a batch writes (or blends) its
+      // colour at once: the pixels owned so far are shaded first.
+      if (ts.deferred_n != 0 && (mat.alpha_mask || mat.transparent || mat.base_color)) resolve();
       const PixelEdge e[3] = {pixel_edge(t, 0), pixel_edge(t, 1), pixel_edge(t, 2)};
 
       // Blocks of the tile that the bounding box touches.
@@ -619,7 +777,9 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
       const SetupTriangle& full = full_of(ch, t);
       bool built = t.index != kSetupOnDemand;
       const bool need_full = shade || !fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty();
-      bool want_full = shade && (batch || textured) && has_stored_triangle(t);
+      const bool deferred = defer && batch;
+      int index = -1;  // deferred: t's owner index, once it has one
+      bool want_full = shade && (textured || (batch && !deferred)) && has_stored_triangle(t);
       ShadeBatch sb = batch_of(full);
       // The record's list (TileState): its blocks' pixels are disjoint and
       // no other record writes them before it is done.
@@ -739,7 +899,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
           float range[2];
           const uint64_t pass = kernels.depth(args, cover, zb, range);
           if (pass == 0) continue;
-          if (need_full || !batch) build(t, built);  // (batch without need_full: no colour or AOV)
+          // (batch without need_full: no colour or AOV; deferred: built if it keeps a pixel)
+          if ((need_full && !deferred) || !batch) build(t, built);
           if (kernel_writes) {
             ts.zmin[b] = range[0];
             ts.zmax[b] = range[1];
@@ -750,6 +911,10 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
             write_ids(x0, y0, pass, t.id);
             counters.shaded += uint64_t(bit_count(pass));
             if (!need_full) continue;
+            if (deferred) {
+              own(b, pass, owner_index(ch, t, index));
+              continue;
+            }
             if (simd_eye_depth) {
               // The common visibility output: eye depth w of a perspective camera.
               block_reciprocal(t.inv_w.v0, t.inv_w.dvdx, t.inv_w.dvdy, args.fx, args.fy, pass, depth_at(x0, y0),
@@ -806,6 +971,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
     }
   }
 
+  resolve();
   // The colour, depths and depth and id AOVs go to the framebuffer when
   // this thread has taken its next tile (write_out).
   ts.pending_tile = tile;

@@ -43,7 +43,7 @@ namespace {
 using test::SoupKind;
 
 // A new RenderStats field or Framebuffer buffer must be compared below.
-static_assert(sizeof(RenderStats) == 15 * sizeof(uint64_t),
+static_assert(sizeof(RenderStats) == 16 * sizeof(uint64_t),
               "RenderStats changed: compare the new field in stats_differences()");
 static_assert(sizeof(Framebuffer) <= 4 * sizeof(int) + alignof(std::vector<float>) + 9 * sizeof(std::vector<float>),
               "Framebuffer changed: compare the new buffer in differences()");
@@ -126,12 +126,13 @@ void stats_differences(const RenderStats& want, const RenderStats& got, std::vec
   field("triangles_rasterized", want.triangles_rasterized, got.triangles_rasterized);
   field("fragments", want.fragments, got.fragments);
   field("fragments_shaded", want.fragments_shaded, got.fragments_shaded);
-  field("shader_invocations", want.shader_invocations, got.shader_invocations);
+  // (Deferred shading runs the shader fewer times, and says how many fewer.)
+  field("shader_invocations", want.shader_invocations, got.shader_invocations + got.shading_skipped);
   field("oit_fragments", want.oit_fragments, got.oit_fragments);
   field("oit_overflow", want.oit_overflow, got.oit_overflow);
-  // (hiz_tiles_rejected, hiz_blocks_rejected and setups_on_demand count the
-  // fast path's own savings: the reference path's are 0. FastPathStats
-  // checks them.)
+  // (hiz_tiles_rejected, hiz_blocks_rejected, setups_on_demand and
+  // shading_skipped count the fast path's own savings: the reference
+  // path's are 0. FastPathStats checks them.)
 }
 
 // Every way `got` differs from `want`, one line each; empty when identical.
@@ -1329,6 +1330,50 @@ Scene make_masked_walls(AlphaMode alpha_mode) {
   scene.meshes.push_back(std::move(front));
   scene.meshes.push_back(std::move(back));  // drawn after: needs the holes' depth untouched
   return scene;
+}
+
+// Deferred shading: untextured opaque walls take their pixels and are
+// shaded at the tile's end, unless a record that writes its colour at once
+// (a textured wall, opaque or alpha-masked) comes between: the pixels owned
+// before it must be shaded before it, or their late colour would cover it.
+// Walls drawn back, textured middle, front, and the other way round, with
+// no AOV (where shading is deferred) and with ids.
+TEST(FastPathTextures, DeferredShadingAroundTexturedWalls) {
+  for (AlphaMode alpha_mode : {AlphaMode::kOpaque, AlphaMode::kMask}) {
+    for (bool back_first : {true, false}) {
+      Scene scene;
+      scene.textures.push_back(make_random_texture(12, 12, 22, ColorSpace::kSrgb, {0, 255, 127, 128, 40, 255, 0}));
+      Mesh back = make_wall(-3.0f, 3.0f, -2.0f, 2.0f, -1.0f, 5, 1.0f);
+      back.material.base_color = glm::vec4(0.2f, 0.8f, 0.3f, 1.0f);
+      Mesh middle = make_wall(-1.5f, 1.5f, -1.0f, 1.0f, 0.0f, 6, 2.0f);
+      middle.material.alpha_mode = alpha_mode;
+      middle.material.alpha_cutoff = 0.5f;
+      middle.material.base_color_texture.texture = 0;
+      Mesh front = make_wall(-0.5f, 0.7f, -0.4f, 1.4f, 0.5f, 3, 1.0f);
+      front.material.base_color = glm::vec4(0.9f, 0.2f, 0.6f, 1.0f);
+      if (back_first) {
+        scene.meshes.push_back(std::move(back));
+        scene.meshes.push_back(std::move(middle));
+        scene.meshes.push_back(std::move(front));
+      } else {
+        scene.meshes.push_back(std::move(front));
+        scene.meshes.push_back(std::move(middle));
+        scene.meshes.push_back(std::move(back));
+      }
+      for (Shading shading : {Shading::kBlinn, Shading::kUnlit}) {
+        for (uint32_t aovs : {uint32_t(kAovNone), uint32_t(kAovId)}) {
+          RenderOptions o = sized(203, 141, aovs);
+          o.shading = shading;
+          const std::string label = std::string(back_first ? "back first" : "front first") +
+                                    (alpha_mode == AlphaMode::kMask ? " mask" : " opaque") + " shading " +
+                                    std::to_string(int(shading)) + " aovs " + std::to_string(aovs);
+          const Reference ref = check_fast_path(scene, Camera{}, o, label);
+          ASSERT_TRUE(ref.ok) << label;
+          EXPECT_GT(distinct_colors(ref.fb), size_t(20)) << label;
+        }
+      }
+    }
+  }
 }
 
 TEST(FastPathTextures, AlphaMaskDiscards) {

@@ -53,7 +53,9 @@ TEST(Framebuffer, EveryTargetStartsOnACacheLine) {
       ASSERT_TRUE(renderer.render(scene, *scene.camera, o, fb).ok());
       EXPECT_EQ(misaligned(fb), "") << "width " << width << " msaa " << msaa;
       EXPECT_FALSE(fb.color.empty());
-      if (msaa > 1) EXPECT_FALSE(fb.sample_zbuffer.empty());
+      if (msaa > 1) {
+        EXPECT_FALSE(fb.sample_zbuffer.empty());
+      }
       ++checked;
     }
   }

@@ -79,13 +79,16 @@ TEST(FastPathStats, HierarchicalZRejectsHiddenLayers) {
 
 TEST(FastPathStats, SetupOnDemandBuildsOnlyWhatPassesTheDepthTest) {
   const Scene front = layers(12, true), back = layers(12, false);
-  const Rendered f = render(front, Shading::kBlinn, RenderPath::kFast);
-  const Rendered b = render(back, Shading::kBlinn, RenderPath::kFast);
-  // Front to back only the nearest layer's 2 triangles pass, in at most
-  // the 12 tiles each reaches; back to front every layer does.
+  // With the eye-depth AOV (which reads the triangle at every passing
+  // sample, so shading is not deferred): front to back only the nearest
+  // layer's 2 triangles pass, in at most the 12 tiles each reaches; back
+  // to front every layer does.
+  const Rendered f = render(front, Shading::kBlinn, RenderPath::kFast, kAovDepth);
+  const Rendered b = render(back, Shading::kBlinn, RenderPath::kFast, kAovDepth);
   EXPECT_GT(f.stats.setups_on_demand, 0u);
   EXPECT_LE(f.stats.setups_on_demand, 2u * 12u);
   EXPECT_GT(b.stats.setups_on_demand, 11u * f.stats.setups_on_demand / 2u);
+  EXPECT_EQ(f.stats.shading_skipped + b.stats.shading_skipped, 0u);
   EXPECT_EQ(f.color, b.color);
   // Visibility from the records alone (ids; the eye-depth AOV of --ndc
   // needs the full triangle) sets nothing up.
@@ -93,6 +96,28 @@ TEST(FastPathStats, SetupOnDemandBuildsOnlyWhatPassesTheDepthTest) {
   EXPECT_EQ(v.stats.setups_on_demand, 0u);
   const Rendered r = render(front, Shading::kBlinn, RenderPath::kReference);
   EXPECT_EQ(r.color, f.color);
+}
+
+TEST(FastPathStats, DeferredShadingShadesEachPixelOnceByItsLastWriter) {
+  const Scene front = layers(12, true), back = layers(12, false);
+  const Rendered f = render(front, Shading::kBlinn, RenderPath::kFast);
+  const Rendered b = render(back, Shading::kBlinn, RenderPath::kFast);
+  const Rendered r = render(back, Shading::kBlinn, RenderPath::kReference);
+  // Back to front every layer passes the depth test and is covered again,
+  // but the nearest: only it is set up and shaded, as front to back.
+  EXPECT_EQ(f.stats.shading_skipped, 0u);
+  EXPECT_EQ(b.stats.fragments_shaded, r.stats.fragments_shaded);
+  EXPECT_EQ(b.stats.shading_skipped, b.stats.fragments_shaded - f.stats.fragments_shaded);
+  EXPECT_GT(b.stats.shading_skipped, 10u * f.stats.fragments_shaded);
+  EXPECT_EQ(b.stats.shader_invocations, f.stats.shader_invocations);
+  EXPECT_EQ(b.stats.shader_invocations + b.stats.shading_skipped, r.stats.shader_invocations);
+  EXPECT_EQ(b.stats.setups_on_demand, f.stats.setups_on_demand);
+  EXPECT_EQ(b.color, r.color);
+  EXPECT_EQ(f.color, r.color);
+  // The reference path, and the fast path with an AOV that reads the
+  // triangle per sample, shade every passing sample.
+  EXPECT_EQ(r.stats.shading_skipped, 0u);
+  EXPECT_EQ(render(back, Shading::kBlinn, RenderPath::kFast, kAovNormal).stats.shading_skipped, 0u);
 }
 
 }  // namespace
