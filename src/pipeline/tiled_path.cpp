@@ -231,7 +231,7 @@ struct TiledPath::TileState {
   static constexpr int kMaxDeferred = kTileSize * kTileSize;
   Deferred deferred[kMaxDeferred];
   int deferred_n = 0;
-  alignas(64) uint32_t owner[kTileSize * kTileSize];  // row-major, as color
+  alignas(64) uint32_t owner[kTileSize * kTileSize];  // block-linear, as z
   uint64_t owned[kBlocksPerTile];
   static constexpr int32_t kMixed = -1;
   int32_t block_owner[kBlocksPerTile];
@@ -515,10 +515,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
   auto resolve = [&] {
     const int n = ts.deferred_n;
     if (n == 0) return;
-    auto owner_of = [&](int b, int p) {
-      return ts.owner[(b / kTileBlocks * kBlockSize + p / kBlockSize) * kTileSize + b % kTileBlocks * kBlockSize +
-                      p % kBlockSize];
-    };
+    auto owner_of = [&](int b, int p) { return ts.owner[b * kBlockPixels + p]; };
     std::fill_n(ts.head, n, int16_t{-1});
     std::fill_n(ts.first, n + 1, 0u);
     bool mixed = false;
@@ -591,24 +588,22 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
     }
     return uint32_t(index);
   };
-  // Block b's pixels `pass` (a nonempty mask) to owner `index`. While one
-  // owner has all of a block's owned pixels, block_owner says so and the
-  // pixels' owner entries are not written; they are, for every owned
-  // pixel, once a second owner comes (a screen-filling layer's blocks are
-  // taken whole, and writing 64 entries a block cost a tenth of its frame).
+  // Block b's pixels `pass` (a nonempty mask, `count` pixels) to owner
+  // `index`. While one owner has all of a block's owned pixels, block_owner
+  // says so and the pixels' owner entries are not written; they are, for
+  // every owned pixel, once a second owner comes (a screen-filling layer's
+  // blocks are taken whole, and writing 64 entries a block cost a tenth of
+  // its frame). A single pixel (the tiny path's) is one store.
   auto write_owner = [&](int b, uint64_t bits, uint32_t index) {
-    uint32_t* row = ts.owner + tile_index(tx0 + b % kTileBlocks * kBlockSize, ty0 + b / kTileBlocks * kBlockSize);
-    for (int r = 0; r < kBlockSize; ++r, row += kTileSize) {
-      const uint32_t byte = uint32_t(bits >> (kBlockSize * r)) & 0xFFu;
-      if (byte == 0xFFu) {
-        for (int c = 0; c < kBlockSize; ++c) row[c] = index;
-      } else {
-        for (uint32_t m = byte; m; m &= m - 1) row[std::countr_zero(m)] = index;
-      }
+    uint32_t* block = ts.owner + size_t(b) * kBlockPixels;
+    if ((bits & (bits - 1)) == 0) {
+      block[std::countr_zero(bits)] = index;
+    } else {
+      kernels.fill(block, bits, index);
     }
   };
-  auto own = [&](int b, uint64_t pass, uint32_t index) {
-    counters.deferred_skipped += uint64_t(bit_count(pass));
+  auto own = [&](int b, uint64_t pass, int count, uint32_t index) {
+    counters.deferred_skipped += uint64_t(count);
     const uint64_t others = ts.owned[b] & ~pass;
     ts.owned[b] |= pass;
     if (others == 0) {
@@ -664,7 +659,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
           if (record_only) {
             if (depth_aov) ts.depth[tile_index(x, y)] = 1.0f / t.inv_w.at(dx, dy);  // fragment_aovs' w
           } else if (deferred) {
-            own(b, uint64_t{1} << ((ly % kBlockSize) * kBlockSize + lx % kBlockSize), owner_index(ch, t, index));
+            own(b, uint64_t{1} << ((ly % kBlockSize) * kBlockSize + lx % kBlockSize), 1, owner_index(ch, t, index));
           } else {
             fragment_aovs(fc, full, x, y, depth_at(x, y));
             ts.list_dx[n] = dx, ts.list_dy[n] = dy, ts.list_pixel[n] = int32_t(tile_index(x, y));
@@ -909,10 +904,11 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
 
           if (batch) {
             write_ids(x0, y0, pass, t.id);
-            counters.shaded += uint64_t(bit_count(pass));
+            const int passed = bit_count(pass);
+            counters.shaded += uint64_t(passed);
             if (!need_full) continue;
             if (deferred) {
-              own(b, pass, owner_index(ch, t, index));
+              own(b, pass, passed, owner_index(ch, t, index));
               continue;
             }
             if (simd_eye_depth) {
@@ -927,7 +923,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
               }
             }
             if (!shade) continue;
-            if (bit_count(pass) > kBlockPixels / 2) {
+            if (passed > kBlockPixels / 2) {
               // Dense: shade the block in place.
               shade_block(sb, args.fx, args.fy, pass, color_at(x0, y0), 4 * size_t(kTileSize));
               continue;

@@ -327,6 +327,17 @@ uint64_t CountCovered(const PixelEdgeFn* edges, int x0, int y0, int w, int h) {
   return uint64_t(hn::GetLane(hn::SumOfLanes(d, total)));
 }
 
+void BlockFill(uint32_t* block, uint64_t mask, uint32_t value) {
+  const hn::ScalableTag<uint32_t> d;
+  const size_t n = hn::Lanes(d);
+  const auto v = hn::Set(d, value);
+  for (size_t i = 0; i < size_t(kBlockPixels); i += n) {
+    const uint64_t lane_bits = (mask >> i) & ((n >= 64) ? ~uint64_t{0} : ((uint64_t{1} << n) - 1));
+    if (lane_bits == 0) continue;
+    hn::BlendedStore(v, bits_mask(d, lane_bits), d, block + i);
+  }
+}
+
 void FillFloats(float* dst, size_t n, float value) {
   const hn::ScalableTag<float> d;
   const size_t lanes = hn::Lanes(d);
@@ -351,6 +362,7 @@ HWY_EXPORT(BlockTexturePoints);
 HWY_EXPORT(BlockPoints);
 HWY_EXPORT(CountCovered);
 HWY_EXPORT(FillFloats);
+HWY_EXPORT(BlockFill);
 
 void fill_floats(float* dst, size_t n, float value) { HWY_DYNAMIC_DISPATCH(FillFloats)(dst, n, value); }
 
@@ -361,7 +373,11 @@ BlockKernels block_kernels() {
   if (!chosen.IsInitialized()) chosen.Update(hwy::SupportedTargets());
   const size_t i = chosen.GetIndex();
   return BlockKernels{HWY_DISPATCH_TABLE(BlockCoverage)[i], HWY_DISPATCH_TABLE(BlockDepthTest)[i],
-                      HWY_DISPATCH_TABLE(BlockPoints)[i]};
+                      HWY_DISPATCH_TABLE(BlockPoints)[i], HWY_DISPATCH_TABLE(BlockFill)[i]};
+}
+
+void block_fill(uint32_t* block, uint64_t mask, uint32_t value) {
+  HWY_DYNAMIC_DISPATCH(BlockFill)(block, mask, value);
 }
 
 uint64_t count_covered(const PixelEdgeFn edges[3], int x0, int y0, int w, int h) {

@@ -86,8 +86,12 @@ int block_texture_points(const float u_plane[3], const float v_plane[3], const f
 int block_points(int32_t fx, int32_t fy, int32_t pixel0, int32_t pixel_stride, uint64_t pass, float* dx,
                  float* dy, int32_t* pixel);
 
-// The three kernels a tile calls on every block (block_coverage,
-// block_depth, block_points: the same functions), looked up once for the
+// block[p] = value for every pixel p of `mask` (a block's 64 entries,
+// 64-byte aligned); the others keep theirs.
+void block_fill(uint32_t* block, uint64_t mask, uint32_t value);
+
+// The kernels a tile calls on every block (block_coverage, block_depth,
+// block_points, block_fill: the same functions), looked up once for the
 // chosen SIMD target: each HWY_DYNAMIC_DISPATCH is a call into libhwy and
 // an atomic load. Valid until the target changes (set_simd_target).
 struct BlockKernels {
@@ -95,6 +99,7 @@ struct BlockKernels {
   uint64_t (*depth)(const BlockDepth& args, uint64_t cover, float* z, float zrange[2]);
   int (*points)(int32_t fx, int32_t fy, int32_t pixel0, int32_t pixel_stride, uint64_t pass, float* dx, float* dy,
                 int32_t* pixel);
+  void (*fill)(uint32_t* block, uint64_t mask, uint32_t value);
 };
 BlockKernels block_kernels();
 

@@ -82,6 +82,33 @@ TEST(BlockPoints, EqualsTheScalarArithmeticOnEveryTarget) {
   ASSERT_TRUE(set_simd_target(""));
 }
 
+// block_fill writes exactly the masked entries of a block, on every target.
+TEST(BlockFill, WritesExactlyTheMaskedEntriesOnEveryTarget) {
+  std::mt19937 rng(20261220);
+  for (const std::string& target : simd_targets()) {
+    ASSERT_TRUE(set_simd_target(target));
+    const BlockKernels k = block_kernels();
+    for (int i = 0; i < 500; ++i) {
+      const uint64_t r = (uint64_t(rng()) << 32) | rng();
+      const uint64_t mask = i == 0 ? 0 : i == 1 ? ~uint64_t{0} : i % 3 == 0 ? (r & (r >> 9)) : r;
+      alignas(64) uint32_t block[kBlockPixels], via_table[kBlockPixels];
+      for (int p = 0; p < kBlockPixels; ++p) block[p] = via_table[p] = uint32_t(rng());
+      uint32_t want[kBlockPixels];
+      std::copy(std::begin(block), std::end(block), want);
+      const uint32_t value = uint32_t(rng());
+      for (int p = 0; p < kBlockPixels; ++p)
+        if (mask >> p & 1) want[p] = value;
+      block_fill(block, mask, value);
+      k.fill(via_table, mask, value);
+      for (int p = 0; p < kBlockPixels; ++p) {
+        ASSERT_EQ(block[p], want[p]) << target << " case " << i << " pixel " << p;
+        ASSERT_EQ(via_table[p], want[p]) << target << " case " << i << " pixel " << p;
+      }
+    }
+  }
+  ASSERT_TRUE(set_simd_target(""));
+}
+
 // block_kernels() follows set_simd_target: each target its own entry
 // points, the same ones every time it is chosen, computing what the
 // dispatched wrappers compute.
@@ -99,6 +126,7 @@ TEST(BlockKernels, FollowTheChosenTarget) {
       EXPECT_NE(k.coverage, other.coverage) << target;
       EXPECT_NE(k.depth, other.depth) << target;
       EXPECT_NE(k.points, other.points) << target;
+      EXPECT_NE(k.fill, other.fill) << target;
     }
     seen.push_back(k);
   }
