@@ -45,25 +45,53 @@ HWY_INLINE hn::Mask<D> bits_mask(D d, uint64_t bits) {
   return hn::LoadMaskBits(d, bytes);
 }
 
+// Each edge's values at the first vector's pixels by two products, then
+// vector by vector by one add: a vector of n lanes is n / 8 rows further
+// on (n >= 8), so its values are the previous ones plus a * (n / 8) (exact:
+// every value of the block fits int32, see BlockEdge). 32-bit products
+// cost two micro-ops and ten cycles on some cores; adds cost one.
 uint64_t BlockCoverage(const BlockEdge* edges, int count) {
   const hn::ScalableTag<int32_t> d;
   const size_t n = hn::Lanes(d);
   const auto minus_one = hn::Set(d, -1);
-  uint64_t bits = 0;
-  for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
-    const auto ii = hn::Load(d, kLanes.column + v);
-    const auto jj = hn::Load(d, kLanes.row + v);
-    auto e = hn::Add(hn::Add(hn::Mul(hn::Set(d, edges[0].a), jj), hn::Mul(hn::Set(d, edges[0].b), ii)),
-                     hn::Set(d, edges[0].c));
-    auto inside = hn::Gt(e, minus_one);
-    for (int k = 1; k < count; ++k) {
-      e = hn::Add(hn::Add(hn::Mul(hn::Set(d, edges[k].a), jj), hn::Mul(hn::Set(d, edges[k].b), ii)),
-                  hn::Set(d, edges[k].c));
-      inside = hn::And(inside, hn::Gt(e, minus_one));
+  if constexpr (hn::MaxLanes(d) >= size_t(kBlockSize)) {
+    const auto ii = hn::Load(d, kLanes.column);
+    const auto jj = hn::Load(d, kLanes.row);
+    const int32_t rows = int32_t(n / kBlockSize);  // rows a vector spans
+    hn::Vec<decltype(d)> e[3], step[3];
+    for (int k = 0; k < count; ++k) {
+      e[k] = hn::Add(hn::Add(hn::Mul(hn::Set(d, edges[k].a), jj), hn::Mul(hn::Set(d, edges[k].b), ii)),
+                     hn::Set(d, edges[k].c));
+      step[k] = hn::Set(d, edges[k].a * rows);
     }
-    bits |= mask_bits(d, inside) << v;
+    uint64_t bits = 0;
+    for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
+      auto inside = hn::Gt(e[0], minus_one);
+      e[0] = hn::Add(e[0], step[0]);
+      for (int k = 1; k < count; ++k) {
+        inside = hn::And(inside, hn::Gt(e[k], minus_one));
+        e[k] = hn::Add(e[k], step[k]);
+      }
+      bits |= mask_bits(d, inside) << v;
+    }
+    return bits;
+  } else {
+    uint64_t bits = 0;
+    for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
+      const auto ii = hn::Load(d, kLanes.column + v);
+      const auto jj = hn::Load(d, kLanes.row + v);
+      auto e = hn::Add(hn::Add(hn::Mul(hn::Set(d, edges[0].a), jj), hn::Mul(hn::Set(d, edges[0].b), ii)),
+                       hn::Set(d, edges[0].c));
+      auto inside = hn::Gt(e, minus_one);
+      for (int k = 1; k < count; ++k) {
+        e = hn::Add(hn::Add(hn::Mul(hn::Set(d, edges[k].a), jj), hn::Mul(hn::Set(d, edges[k].b), ii)),
+                    hn::Set(d, edges[k].c));
+        inside = hn::And(inside, hn::Gt(e, minus_one));
+      }
+      bits |= mask_bits(d, inside) << v;
+    }
+    return bits;
   }
-  return bits;
 }
 
 template <class D>
