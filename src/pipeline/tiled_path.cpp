@@ -91,12 +91,33 @@ constexpr uint32_t kSeveralTiles = ~0u;
 // pixel (raster_tile's raster_tiny).
 constexpr int kTinyPixels = 4;
 
-// Bits set in m (std::popcount compiles to a library call on baseline x86-64).
+// Bits set in m. On baseline x86-64 std::popcount compiles to a library
+// call, and this file is not one of the dispatched kernels: the popcnt
+// instruction (every x86-64 core since 2008 has it, the CPU says which)
+// by inline assembly, else the bit arithmetic. (The arithmetic had become
+// 3.5% of the engine's frame.)
+#if defined(__x86_64__) && !defined(__POPCNT__) && defined(__GNUC__)
+const bool kHardwarePopcount = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("popcnt") != 0;
+}();
+#endif
 inline int bit_count(uint64_t m) {
+#if defined(__POPCNT__)
+  return __builtin_popcountll(m);
+#else
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (kHardwarePopcount) {
+    uint64_t n;
+    asm("popcntq %1, %0" : "=r"(n) : "rm"(m) : "cc");
+    return int(n);
+  }
+#endif
   m = m - ((m >> 1) & 0x5555555555555555ull);
   m = (m & 0x3333333333333333ull) + ((m >> 2) & 0x3333333333333333ull);
   m = (m + (m >> 4)) & 0x0f0f0f0f0f0f0f0full;
   return int((m * 0x0101010101010101ull) >> 56);
+#endif
 }
 
 // Pixels of a block that lie in the image: `cols` columns and `rows` rows.
