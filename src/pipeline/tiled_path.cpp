@@ -242,9 +242,9 @@ struct TiledPath::TileState {
   // pixels are shaded once, by their last owners, when the tile is done or
   // before a record that writes colour another way (resolve). A block whose
   // owned pixels all have one owner has it in block_owner (else kMixed).
-  // resolve's lists: each owner's blocks of its own (head, next_block), and
-  // the pixels of the mixed blocks sorted by owner (by_owner, first: a
-  // counting sort).
+  // resolve's lists, one of each per owner: its blocks of its own (head,
+  // next_block), and its parts of mixed blocks (part_head, parts: a
+  // block's pixels of one owner).
   struct Deferred {
     const FrontEndChunk* ch;
     const BinRecord* rec;
@@ -258,8 +258,13 @@ struct TiledPath::TileState {
   int32_t block_owner[kBlocksPerTile];
   int16_t head[kMaxDeferred];
   int16_t next_block[kBlocksPerTile];
-  uint32_t first[kMaxDeferred + 1];
-  uint16_t by_owner[kTileSize * kTileSize];
+  struct Part {
+    uint64_t mask;
+    int32_t block;
+    int32_t next;  // the owner's next part, or -1
+  };
+  int32_t part_head[kMaxDeferred];
+  Part parts[kTileSize * kTileSize];  // at most one a pixel
   // raster_tile's last tile, whose colour and depths (color, z) are still
   // to be written to *pending_fb (write_out): -1 when none. Deferred until
   // the thread has claimed its next tile, because the claim (an atomic
@@ -527,19 +532,19 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
   const bool defer = shade && can_shade_batch(o.shading) && fb.depth.empty() && fb.bary.empty() && fb.normal.empty();
   std::fill(std::begin(ts.owned), std::end(ts.owned), uint64_t{0});
   ts.deferred_n = 0;
-  // The owned pixels shaded by their owners, owner by owner: the blocks of
-  // one owner on that owner's list, the pixels of mixed blocks by a
-  // counting sort (in block and bit order, as block << 6 | bit); then each
-  // owner's pixels in one block shaded in place when they are dense, as the
-  // blocks' own path does, else onto its list. (Which pixels are shaded
-  // together does not change a colour: each is its own lane.)
+  // The owned pixels shaded by their owners, owner by owner: a block of one
+  // owner goes on that owner's list, a mixed block is split into its
+  // owners' parts (block_match), each on its owner's list; then each
+  // owner's part of a block is shaded in place when it is dense, as the
+  // blocks' own path does, else onto the owner's sample list. (Which
+  // pixels are shaded together, and in which order, changes no colour:
+  // each is its own lane.)
   auto resolve = [&] {
     const int n = ts.deferred_n;
     if (n == 0) return;
-    auto owner_of = [&](int b, int p) { return ts.owner[b * kBlockPixels + p]; };
     std::fill_n(ts.head, n, int16_t{-1});
-    std::fill_n(ts.first, n + 1, 0u);
-    bool mixed = false;
+    std::fill_n(ts.part_head, n, int32_t{-1});
+    int parts = 0;
     for (int b = 0; b < kBlocksPerTile; ++b) {
       if (ts.owned[b] == 0) continue;
       if (const int32_t whole = ts.block_owner[b]; whole != TileState::kMixed) {
@@ -547,24 +552,17 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
         ts.head[whole] = int16_t(b);
         continue;
       }
-      mixed = true;
-      for (uint64_t m = ts.owned[b]; m; m &= m - 1) ++ts.first[owner_of(b, std::countr_zero(m)) + 1];
-    }
-    if (mixed) {
-      for (int i = 0; i < n; ++i) ts.first[i + 1] += ts.first[i];
-      for (int b = 0; b < kBlocksPerTile; ++b) {
-        if (ts.owned[b] == 0 || ts.block_owner[b] != TileState::kMixed) continue;
-        for (uint64_t m = ts.owned[b]; m; m &= m - 1) {
-          const int p = std::countr_zero(m);
-          ts.by_owner[ts.first[owner_of(b, p)]++] = uint16_t(b << 6 | p);
-        }
+      const uint32_t* owners = ts.owner + size_t(b) * kBlockPixels;
+      for (uint64_t rest = ts.owned[b]; rest;) {
+        const uint32_t id = owners[std::countr_zero(rest)];
+        const uint64_t mask = kernels.match(owners, id) & rest;
+        ts.parts[parts] = TileState::Part{mask, b, ts.part_head[id]};
+        ts.part_head[id] = parts++;
+        rest &= ~mask;
       }
     }
-    // (first[i] is now where owner i's pixels end, first[i - 1] where they begin.)
-    uint32_t begin = 0;
     for (int i = 0; i < n; ++i) {
-      const uint32_t end = ts.first[i];
-      if (begin == end && ts.head[i] < 0) continue;
+      if (ts.head[i] < 0 && ts.part_head[i] < 0) continue;
       const BinRecord& t = *ts.deferred[i].rec;
       bool built = t.index != kSetupOnDemand;
       build(t, built);
@@ -587,14 +585,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
                                  ts.list_dy + list_n, ts.list_pixel + list_n);
       };
       for (int b = ts.head[i]; b >= 0; b = ts.next_block[b]) shade_part(b, ts.owned[b]);
-      for (uint32_t j = begin; j < end;) {
-        const int b = ts.by_owner[j] >> 6;
-        uint64_t pass = 0;
-        for (; j < end && ts.by_owner[j] >> 6 == b; ++j) pass |= uint64_t{1} << (ts.by_owner[j] & 63);
-        shade_part(b, pass);
-      }
+      for (int k = ts.part_head[i]; k >= 0; k = ts.parts[k].next) shade_part(ts.parts[k].block, ts.parts[k].mask);
       if (list_n) shade_list(sb, list_n);
-      begin = end;
     }
     std::fill(std::begin(ts.owned), std::end(ts.owned), uint64_t{0});
     ts.deferred_n = 0;

@@ -366,6 +366,15 @@ void BlockFill(uint32_t* block, uint64_t mask, uint32_t value) {
   }
 }
 
+uint64_t BlockMatch(const uint32_t* block, uint32_t value) {
+  const hn::ScalableTag<uint32_t> d;
+  const size_t n = hn::Lanes(d);
+  const auto v = hn::Set(d, value);
+  uint64_t bits = 0;
+  for (size_t i = 0; i < size_t(kBlockPixels); i += n) bits |= mask_bits(d, hn::Eq(hn::Load(d, block + i), v)) << i;
+  return bits;
+}
+
 void FillFloats(float* dst, size_t n, float value) {
   const hn::ScalableTag<float> d;
   const size_t lanes = hn::Lanes(d);
@@ -391,6 +400,7 @@ HWY_EXPORT(BlockPoints);
 HWY_EXPORT(CountCovered);
 HWY_EXPORT(FillFloats);
 HWY_EXPORT(BlockFill);
+HWY_EXPORT(BlockMatch);
 
 void fill_floats(float* dst, size_t n, float value) { HWY_DYNAMIC_DISPATCH(FillFloats)(dst, n, value); }
 
@@ -401,11 +411,16 @@ BlockKernels block_kernels() {
   if (!chosen.IsInitialized()) chosen.Update(hwy::SupportedTargets());
   const size_t i = chosen.GetIndex();
   return BlockKernels{HWY_DISPATCH_TABLE(BlockCoverage)[i], HWY_DISPATCH_TABLE(BlockDepthTest)[i],
-                      HWY_DISPATCH_TABLE(BlockPoints)[i], HWY_DISPATCH_TABLE(BlockFill)[i]};
+                      HWY_DISPATCH_TABLE(BlockPoints)[i], HWY_DISPATCH_TABLE(BlockFill)[i],
+                      HWY_DISPATCH_TABLE(BlockMatch)[i]};
 }
 
 void block_fill(uint32_t* block, uint64_t mask, uint32_t value) {
   HWY_DYNAMIC_DISPATCH(BlockFill)(block, mask, value);
+}
+
+uint64_t block_match(const uint32_t* block, uint32_t value) {
+  return HWY_DYNAMIC_DISPATCH(BlockMatch)(block, value);
 }
 
 uint64_t count_covered(const PixelEdgeFn edges[3], int x0, int y0, int w, int h) {

@@ -90,8 +90,12 @@ int block_points(int32_t fx, int32_t fy, int32_t pixel0, int32_t pixel_stride, u
 // 64-byte aligned); the others keep theirs.
 void block_fill(uint32_t* block, uint64_t mask, uint32_t value);
 
+// The pixels p of the block (64 entries, 64-byte aligned) with block[p] ==
+// value.
+uint64_t block_match(const uint32_t* block, uint32_t value);
+
 // The kernels a tile calls on every block (block_coverage, block_depth,
-// block_points, block_fill: the same functions), looked up once for the
+// block_points, block_fill, block_match: the same functions), looked up once for the
 // chosen SIMD target: each HWY_DYNAMIC_DISPATCH is a call into libhwy and
 // an atomic load. Valid until the target changes (set_simd_target).
 struct BlockKernels {
@@ -100,6 +104,7 @@ struct BlockKernels {
   int (*points)(int32_t fx, int32_t fy, int32_t pixel0, int32_t pixel_stride, uint64_t pass, float* dx, float* dy,
                 int32_t* pixel);
   void (*fill)(uint32_t* block, uint64_t mask, uint32_t value);
+  uint64_t (*match)(const uint32_t* block, uint32_t value);
 };
 BlockKernels block_kernels();
 

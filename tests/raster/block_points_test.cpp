@@ -83,6 +83,32 @@ TEST(BlockPoints, EqualsTheScalarArithmeticOnEveryTarget) {
 }
 
 // block_fill writes exactly the masked entries of a block, on every target.
+// block_match finds exactly the entries equal to the value, on every target.
+TEST(BlockMatch, FindsExactlyTheEqualEntriesOnEveryTarget) {
+  std::mt19937 rng(20261221);
+  for (const std::string& target : simd_targets()) {
+    ASSERT_TRUE(set_simd_target(target));
+    const BlockKernels k = block_kernels();
+    for (int i = 0; i < 500; ++i) {
+      alignas(64) uint32_t block[kBlockPixels];
+      // Few distinct values (as a block's owners), some of them equal to
+      // the one sought but in its other bits.
+      const uint32_t value = uint32_t(rng());
+      for (int p = 0; p < kBlockPixels; ++p) {
+        const uint32_t r = rng() % 4;
+        block[p] = r == 0 ? value : r == 1 ? value ^ (1u << (rng() % 32)) : uint32_t(rng() % 3);
+      }
+      if (i == 0) std::fill(std::begin(block), std::end(block), value);
+      uint64_t want = 0;
+      for (int p = 0; p < kBlockPixels; ++p)
+        if (block[p] == value) want |= uint64_t{1} << p;
+      ASSERT_EQ(block_match(block, value), want) << target << " case " << i;
+      ASSERT_EQ(k.match(block, value), want) << target << " case " << i;
+    }
+  }
+  ASSERT_TRUE(set_simd_target(""));
+}
+
 TEST(BlockFill, WritesExactlyTheMaskedEntriesOnEveryTarget) {
   std::mt19937 rng(20261220);
   for (const std::string& target : simd_targets()) {
@@ -127,6 +153,7 @@ TEST(BlockKernels, FollowTheChosenTarget) {
       EXPECT_NE(k.depth, other.depth) << target;
       EXPECT_NE(k.points, other.points) << target;
       EXPECT_NE(k.fill, other.fill) << target;
+      EXPECT_NE(k.match, other.match) << target;
     }
     seen.push_back(k);
   }
