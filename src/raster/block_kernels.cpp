@@ -314,16 +314,32 @@ int BlockPoints(int32_t pfx, int32_t pfy, int32_t pixel0, int32_t pixel_stride, 
   return count;
 }
 
-uint64_t CountCovered(const PixelEdgeFn* edges, int x0, int y0, int w, int h) {
+uint64_t CountCovered(const PixelEdgeFn* all_edges, int x0, int y0, int w, int h) {
   const hn::ScalableTag<double> d;
   const size_t lanes = hn::Lanes(d);
+  // Only the edges that cross the rectangle bound a row's span: one that
+  // is >= 0 at every pixel of it (at its smallest corner) changes no span,
+  // one that is < 0 at every pixel leaves none. (Exact int64, limits.h; a
+  // hidden layer's diagonal tile has one crossing edge of three.)
+  PixelEdgeFn edges[3];
+  int count = 0;
+  for (int k = 0; k < 3; ++k) {
+    const PixelEdgeFn& e = all_edges[k];
+    const int64_t e0 = e.e00 + e.a * x0 + e.b * y0;
+    const int64_t ax = e.a * (w - 1), by = e.b * (h - 1);
+    const int64_t lowest = e0 + (ax < 0 ? ax : 0) + (by < 0 ? by : 0);
+    const int64_t highest = e0 + (ax > 0 ? ax : 0) + (by > 0 ? by : 0);
+    if (highest < 0) return 0;
+    if (lowest < 0) edges[count++] = e;
+  }
+  if (count == 0) return uint64_t(w) * uint64_t(h);
   const auto lo = hn::Set(d, double(x0)), hi = hn::Set(d, double(x0 + w - 1));
   const auto zero = hn::Zero(d), one = hn::Set(d, 1.0);
   auto total = zero;
   for (int j0 = 0; j0 < h; j0 += int(lanes)) {
     const auto j = hn::Add(hn::Set(d, double(y0 + j0)), hn::Iota(d, 0.0));
     auto left = lo, right = hi;  // the row's covered span [left, right]
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < count; ++k) {
       const PixelEdgeFn& e = edges[k];
       const auto a = hn::Set(d, double(e.a));
       // E at pixel (0, j) (exact: integers below 2^53), and at column t.
