@@ -51,6 +51,15 @@ PixelEdge pixel_edge(const BinRecord& t, int k) {
   return p;
 }
 
+// The three edges as count_covered takes them.
+struct EdgeFns {
+  PixelEdgeFn fn[3];
+  operator const PixelEdgeFn*() const { return fn; }
+};
+inline EdgeFns edge_fns(const PixelEdge e[3]) {
+  return {{{e[0].e00, e[0].a, e[0].b}, {e[1].e00, e[1].a, e[1].b}, {e[2].e00, e[2].a, e[2].b}}};
+}
+
 // Smallest and largest of e0 + a * i + b * j over i in [0, w], j in [0, h].
 inline int64_t edge_min(int64_t e0, int64_t a, int64_t b, int w, int h) {
   return e0 + std::min<int64_t>(0, a * w) + std::min<int64_t>(0, b * h);
@@ -758,12 +767,31 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
             counters.fragments += full_tile_pixels;
           } else {
             // Only its covered samples to count: row spans in SIMD.
-            const PixelEdgeFn fn[3] = {{e[0].e00, e[0].a, e[0].b}, {e[1].e00, e[1].a, e[1].b},
-                                       {e[2].e00, e[2].a, e[2].b}};
-            const int x_lo = std::max<int>(box.min_x, tx0), x_hi = std::min<int>(box.max_x, tx0 + tw - 1);
-            const int y_lo = std::max<int>(box.min_y, ty0), y_hi = std::min<int>(box.max_y, ty0 + th - 1);
-            counters.fragments += count_covered(fn, x_lo, y_lo, x_hi - x_lo + 1, y_hi - y_lo + 1);
+            counters.fragments += count_covered(edge_fns(e), px_lo, py_lo, px_hi - px_lo + 1, py_hi - py_lo + 1);
           }
+          continue;
+        }
+      }
+
+      // The record's depth range over its pixels in the tile, for the
+      // blocks' hierarchical Z: once per record (per block it cost about
+      // as much as the exact depth test it would save).
+      const DepthBounds record_bounds =
+          hiz ? depth_bounds(t, px_lo, py_lo, px_hi - px_lo, py_hi - py_lo) : DepthBounds{NAN, NAN};
+      // Hidden in every block its box touches (their stored ranges
+      // together): its covered samples counted row by row, as a hidden
+      // tile's, instead of its blocks' coverage one by one (a model's back
+      // faces behind its front ones, mostly).
+      if (hiz && (bx_hi - bx_lo + 1) * (by_hi - by_lo + 1) <= 16) {
+        float smin = INFINITY, smax = -INFINITY;
+        for (int by = by_lo; by <= by_hi; ++by)
+          for (int bx = bx_lo; bx <= bx_hi; ++bx) {
+            smin = std::min(smin, ts.zmin[by * kTileBlocks + bx]);
+            smax = std::max(smax, ts.zmax[by * kTileBlocks + bx]);
+          }
+        if (hiz_rejects(func, record_bounds, smin, smax)) {
+          ++counters.hiz_tiles;
+          counters.fragments += count_covered(edge_fns(e), px_lo, py_lo, px_hi - px_lo + 1, py_hi - py_lo + 1);
           continue;
         }
       }
@@ -830,12 +858,6 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
         ts.list_block[list_blocks++] = TileState::ListBlock{pass, x0, y0};
         list_n += count;
       };
-
-      // The record's depth range over its pixels in the tile, for the
-      // blocks' hierarchical Z: once per record (per block it cost about
-      // as much as the exact depth test it would save).
-      const DepthBounds record_bounds =
-          hiz ? depth_bounds(t, px_lo, py_lo, px_hi - px_lo, py_hi - py_lo) : DepthBounds{NAN, NAN};
 
       // Each edge at the blocks' top-left pixels, stepped block by block
       // (exact int64), and its smallest and largest offset over a block.
