@@ -499,7 +499,6 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
   const bool hiz = fb.overdraw.empty();
   const DepthFunc func = fc.depth_func;
   const bool shade = o.shading != Shading::kNone;
-  const uint64_t full_tile_pixels = uint64_t(tw) * uint64_t(th);
   const BlockKernels kernels = block_kernels();  // (looked up once, not per block)
   // The eye-depth AOV alone (no bary, no normal), perspective camera: SIMD.
   const bool simd_eye_depth = !fb.depth.empty() && fb.bary.empty() && fb.normal.empty() && !o.ndc && !fc.ortho;
@@ -530,6 +529,23 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
     shade_batch(sb, ts.list_dx, ts.list_dy, n, ts.list_rgba);
     for (int i = 0; i < n; ++i) std::memcpy(ts.color + 4 * size_t(ts.list_pixel[i]), &ts.list_rgba[i], 4);
   };
+  // A batch record's passing pixels `pass` (`count` of them) of the block
+  // at (x0, y0), with the block's offsets fx, fy: dense, shaded in place;
+  // sparse, onto the record's list (list_n samples so far), which is
+  // shaded first when it is full, and by the caller when the record is done.
+  auto batch_block = [&](const ShadeBatch& sb, int32_t fx, int32_t fy, uint64_t pass, int count, int x0, int y0,
+                         int& list_n) {
+    if (count > kBlockPixels / 2) {
+      shade_block(sb, fx, fy, pass, color_at(x0, y0), 4 * size_t(kTileSize));
+      return;
+    }
+    if (list_n > TileState::kListCap - kBlockPixels) {
+      shade_list(sb, list_n);
+      list_n = 0;
+    }
+    list_n += kernels.points(fx, fy, int32_t(tile_index(x0, y0)), kTileSize, pass, ts.list_dx + list_n,
+                             ts.list_dy + list_n, ts.list_pixel + list_n);
+  };
 
   // Deferred shading. A pixel's colour is its last depth-passing writer's,
   // and the batch shader's colour is a function of the triangle and the
@@ -544,8 +560,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
   // The owned pixels shaded by their owners, owner by owner: a block of one
   // owner goes on that owner's list, a mixed block is split into its
   // owners' parts (block_match), each on its owner's list; then each
-  // owner's part of a block is shaded in place when it is dense, as the
-  // blocks' own path does, else onto the owner's sample list. (Which
+  // owner's part of a block is shaded as the blocks' own path does
+  // (batch_block). (Which
   // pixels are shaded together, and in which order, changes no colour:
   // each is its own lane.)
   auto resolve = [&] {
@@ -581,17 +597,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
         const int count = bit_count(pass);
         counters.deferred_skipped -= uint64_t(count);
         const int x0 = tx0 + b % kTileBlocks * kBlockSize, y0 = ty0 + b / kTileBlocks * kBlockSize;
-        const int32_t fx = int32_t(sample_fixed(x0) - t.x[0]), fy = int32_t(sample_fixed(y0) - t.y[0]);
-        if (count > kBlockPixels / 2) {
-          shade_block(sb, fx, fy, pass, color_at(x0, y0), 4 * size_t(kTileSize));
-          return;
-        }
-        if (list_n > TileState::kListCap - kBlockPixels) {
-          shade_list(sb, list_n);
-          list_n = 0;
-        }
-        list_n += kernels.points(fx, fy, int32_t(tile_index(x0, y0)), kTileSize, pass, ts.list_dx + list_n,
-                                 ts.list_dy + list_n, ts.list_pixel + list_n);
+        batch_block(sb, int32_t(sample_fixed(x0) - t.x[0]), int32_t(sample_fixed(y0) - t.y[0]), pass, count, x0, y0,
+                    list_n);
       };
       for (int b = ts.head[i]; b >= 0; b = ts.next_block[b]) shade_part(b, ts.owned[b]);
       for (int k = ts.part_head[i]; k >= 0; k = ts.parts[k].next) shade_part(ts.parts[k].block, ts.parts[k].mask);
@@ -738,12 +745,17 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
         continue;
       }
 
+      // Hidden by hierarchical Z (below): the samples it covers in the tile
+      // are counted, row by row (count_covered: the whole rectangle at once
+      // when no edge crosses it), and its blocks are not walked.
+      auto count_hidden = [&] {
+        ++counters.hiz_tiles;
+        counters.fragments += count_covered(edge_fns(e), px_lo, py_lo, px_hi - px_lo + 1, py_hi - py_lo + 1);
+      };
       // Whole-tile depth test for a triangle over several blocks: its depth
-      // range over the tile against the tile's stored range. Hidden and
-      // over the whole tile: counted and done; hidden otherwise: its blocks
-      // are walked only to count the samples it covers (hidden_in_tile).
-      bool hidden_in_tile = false;
-      if (hiz && (bx_hi - bx_lo + 1) * (by_hi - by_lo + 1) > 4) {
+      // range over the tile against the tile's stored range.
+      const int blocks = (bx_hi - bx_lo + 1) * (by_hi - by_lo + 1);
+      if (hiz && blocks > 4) {
         if (ts.range_dirty) {
           ts.tile_min = INFINITY;
           ts.tile_max = -INFINITY;
@@ -754,20 +766,19 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
             }
           ts.range_dirty = false;
         }
-        hidden_in_tile = hiz_rejects(func, depth_bounds(t, tx0, ty0, tw - 1, th - 1), ts.tile_min, ts.tile_max);
-        if (hidden_in_tile) {
-          ++counters.hiz_tiles;
+        if (hiz_rejects(func, depth_bounds(t, tx0, ty0, tw - 1, th - 1), ts.tile_min, ts.tile_max)) {
+          // Over the whole tile (a screen-filling layer's, mostly): every
+          // pixel, without the call.
           bool tile_inside = box.min_x <= tx0 && box.max_x >= tx0 + tw - 1 && box.min_y <= ty0 && box.max_y >= ty0 + th - 1;
           for (int k = 0; k < 3 && tile_inside; ++k) {
             const PixelEdge& pe = e[k];
-            const int64_t e0 = pe.e00 + pe.a * tx0 + pe.b * ty0;
-            tile_inside &= edge_min(e0, pe.a, pe.b, tw - 1, th - 1) >= 0;
+            tile_inside &= edge_min(pe.e00 + pe.a * tx0 + pe.b * ty0, pe.a, pe.b, tw - 1, th - 1) >= 0;
           }
-          if (tile_inside) {
-            counters.fragments += full_tile_pixels;
+          if (!tile_inside) {
+            count_hidden();
           } else {
-            // Only its covered samples to count: row spans in SIMD.
-            counters.fragments += count_covered(edge_fns(e), px_lo, py_lo, px_hi - px_lo + 1, py_hi - py_lo + 1);
+            ++counters.hiz_tiles;
+            counters.fragments += uint64_t(tw) * uint64_t(th);
           }
           continue;
         }
@@ -778,11 +789,10 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
       // as much as the exact depth test it would save).
       const DepthBounds record_bounds =
           hiz ? depth_bounds(t, px_lo, py_lo, px_hi - px_lo, py_hi - py_lo) : DepthBounds{NAN, NAN};
-      // Hidden in every block its box touches (their stored ranges
-      // together): its covered samples counted row by row, as a hidden
-      // tile's, instead of its blocks' coverage one by one (a model's back
-      // faces behind its front ones, mostly).
-      if (hiz && (bx_hi - bx_lo + 1) * (by_hi - by_lo + 1) <= 16) {
+      // A triangle over a few blocks, against their stored ranges together:
+      // hidden in all of them (a model's back faces behind its front ones,
+      // mostly), it is counted as above instead of walked block by block.
+      if (hiz && blocks <= 16) {
         float smin = INFINITY, smax = -INFINITY;
         for (int by = by_lo; by <= by_hi; ++by)
           for (int bx = bx_lo; bx <= bx_hi; ++bx) {
@@ -790,8 +800,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
             smax = std::max(smax, ts.zmax[by * kTileBlocks + bx]);
           }
         if (hiz_rejects(func, record_bounds, smin, smax)) {
-          ++counters.hiz_tiles;
-          counters.fragments += count_covered(edge_fns(e), px_lo, py_lo, px_hi - px_lo + 1, py_hi - py_lo + 1);
+          count_hidden();
           continue;
         }
       }
@@ -958,16 +967,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
               }
             }
             if (!shade) continue;
-            if (passed > kBlockPixels / 2) {
-              // Dense: shade the block in place.
-              shade_block(sb, args.fx, args.fy, pass, color_at(x0, y0), 4 * size_t(kTileSize));
-              continue;
-            }
-            // Sparse: onto the record's list, shaded once its blocks are
-            // done (or the list is full).
-            if (list_n > TileState::kListCap - kBlockPixels) flush_list();
-            list_n += kernels.points(args.fx, args.fy, int32_t(tile_index(x0, y0)), kTileSize, pass,
-                                     ts.list_dx + list_n, ts.list_dy + list_n, ts.list_pixel + list_n);
+            batch_block(sb, args.fx, args.fy, pass, passed, x0, y0, list_n);  // (the list: flush_list at the end)
           } else if (textured) {
             write_ids(x0, y0, pass, t.id);
             if (list_n > TileState::kListCap - kBlockPixels) flush_list();

@@ -314,25 +314,10 @@ int BlockPoints(int32_t pfx, int32_t pfy, int32_t pixel0, int32_t pixel_stride, 
   return count;
 }
 
-uint64_t CountCovered(const PixelEdgeFn* all_edges, int x0, int y0, int w, int h) {
+// The edges given cross the rectangle (count_covered drops the others).
+uint64_t CountCovered(const PixelEdgeFn* edges, int count, int x0, int y0, int w, int h) {
   const hn::ScalableTag<double> d;
   const size_t lanes = hn::Lanes(d);
-  // Only the edges that cross the rectangle bound a row's span: one that
-  // is >= 0 at every pixel of it (at its smallest corner) changes no span,
-  // one that is < 0 at every pixel leaves none. (Exact int64, limits.h; a
-  // hidden layer's diagonal tile has one crossing edge of three.)
-  PixelEdgeFn edges[3];
-  int count = 0;
-  for (int k = 0; k < 3; ++k) {
-    const PixelEdgeFn& e = all_edges[k];
-    const int64_t e0 = e.e00 + e.a * x0 + e.b * y0;
-    const int64_t ax = e.a * (w - 1), by = e.b * (h - 1);
-    const int64_t lowest = e0 + (ax < 0 ? ax : 0) + (by < 0 ? by : 0);
-    const int64_t highest = e0 + (ax > 0 ? ax : 0) + (by > 0 ? by : 0);
-    if (highest < 0) return 0;
-    if (lowest < 0) edges[count++] = e;
-  }
-  if (count == 0) return uint64_t(w) * uint64_t(h);
   const auto lo = hn::Set(d, double(x0)), hi = hn::Set(d, double(x0 + w - 1));
   const auto zero = hn::Zero(d), one = hn::Set(d, 1.0);
   auto total = zero;
@@ -439,9 +424,27 @@ uint64_t block_match(const uint32_t* block, uint32_t value) {
   return HWY_DYNAMIC_DISPATCH(BlockMatch)(block, value);
 }
 
-uint64_t count_covered(const PixelEdgeFn edges[3], int x0, int y0, int w, int h) {
+uint64_t count_covered(const PixelEdgeFn all_edges[3], int x0, int y0, int w, int h) {
   if (w <= 0 || h <= 0) return 0;
-  return HWY_DYNAMIC_DISPATCH(CountCovered)(edges, x0, y0, w, h);
+  // Only the edges that cross the rectangle bound a row's span: one that
+  // is >= 0 at every pixel of it (at its smallest corner) changes no span,
+  // one that is < 0 at every pixel leaves none. Found here, exactly (int64,
+  // limits.h), so that a rectangle no edge crosses (a hidden layer over a
+  // whole tile) costs no dispatch; a hidden layer's diagonal tile has one
+  // crossing edge of three.
+  PixelEdgeFn edges[3];
+  int count = 0;
+  for (int k = 0; k < 3; ++k) {
+    const PixelEdgeFn& e = all_edges[k];
+    const int64_t e0 = e.e00 + e.a * x0 + e.b * y0;
+    const int64_t ax = e.a * (w - 1), by = e.b * (h - 1);
+    const int64_t lowest = e0 + (ax < 0 ? ax : 0) + (by < 0 ? by : 0);
+    const int64_t highest = e0 + (ax > 0 ? ax : 0) + (by > 0 ? by : 0);
+    if (highest < 0) return 0;
+    if (lowest < 0) edges[count++] = e;
+  }
+  if (count == 0) return uint64_t(w) * uint64_t(h);
+  return HWY_DYNAMIC_DISPATCH(CountCovered)(edges, count, x0, y0, w, h);
 }
 
 int block_texture_points(const float u_plane[3], const float v_plane[3], const float w_plane[3], int32_t fx,
