@@ -2,7 +2,8 @@
 // of screen-filling layers drawn front to back (and nothing drawn back to
 // front, nothing with the overdraw AOV, nothing on the reference path), and
 // setup on demand builds triangles only where a sample passes the depth
-// test; the image is the same either way.
+// test, and deferred shading shades a pixel once, by its last writer (also
+// past a full list of owners); the image is the same either way.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -118,6 +119,48 @@ TEST(FastPathStats, DeferredShadingShadesEachPixelOnceByItsLastWriter) {
   // triangle per sample, shade every passing sample.
   EXPECT_EQ(r.stats.shading_skipped, 0u);
   EXPECT_EQ(render(back, Shading::kBlinn, RenderPath::kFast, kAovNormal).stats.shading_skipped, 0u);
+}
+
+// More owners than a tile's deferred list holds (4096): three layers of
+// one-pixel quads drawn back to front, every triangle owning its pixel
+// until the next layer takes it, 12,288 owners a tile. The list is shaded
+// and emptied when it is full, in the middle of a layer: the image is the
+// reference path's all the same, and every pixel is shaded once a list.
+TEST(FastPathStats, DeferredShadingPastAFullOwnerList) {
+  Scene scene;
+  Mesh mesh;
+  constexpr int kW = 200, kH = 150;
+  for (int layer = 0; layer < 3; ++layer) {
+    const float z = 0.5f - 0.3f * float(layer);  // nearer each layer
+    for (int j = 0; j < kH; ++j) {
+      for (int i = 0; i < kW; ++i) {
+        const float x0 = -1.0f + 2.0f * float(i) / kW, x1 = -1.0f + 2.0f * float(i + 1) / kW;
+        const float y0 = -1.0f + 2.0f * float(j) / kH, y1 = -1.0f + 2.0f * float(j + 1) / kH;
+        const uint32_t base = uint32_t(mesh.positions.size());
+        for (glm::vec2 c : {glm::vec2(x0, y0), glm::vec2(x1, y0), glm::vec2(x1, y1), glm::vec2(x0, y1)}) {
+          mesh.positions.emplace_back(c.x, c.y, z);
+          mesh.normals.emplace_back(0.0f, 0.0f, -1.0f);
+          mesh.colors.emplace_back(float((i + layer) % 7) / 7.0f, float((j + 2 * layer) % 5) / 5.0f, 0.3f, 1.0f);
+        }
+        for (uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) mesh.indices.push_back(base + k);
+      }
+    }
+  }
+  scene.meshes.push_back(std::move(mesh));
+  const Rendered f = render(scene, Shading::kBlinn, RenderPath::kFast);
+  const Rendered r = render(scene, Shading::kBlinn, RenderPath::kReference);
+  EXPECT_EQ(f.color, r.color);
+  EXPECT_EQ(f.stats.fragments_shaded, r.stats.fragments_shaded);
+  EXPECT_EQ(f.stats.fragments_shaded, uint64_t(3 * kW * kH));
+  // A pixel is shaded once by each list that ended while it was owned
+  // (more than once only where a full list was shaded): in the six whole
+  // tiles once a layer (a layer's 4096 owners fill the list, shaded when
+  // the next layer's first owner comes); in the three 64 x 22 tiles of the
+  // last row once, and 128 of their pixels twice (their 1408 pixels a
+  // layer fill the list 1280 owners into the third layer); in the 8-wide
+  // tiles once.
+  EXPECT_EQ(f.stats.shader_invocations, uint64_t(kW * kH + 2 * 6 * 64 * 64 + 3 * 128));
+  EXPECT_EQ(f.stats.shader_invocations + f.stats.shading_skipped, r.stats.shader_invocations);
 }
 
 }  // namespace
