@@ -271,8 +271,7 @@ int BlockTexturePoints(const float* up, const float* vp, const float* wp, int32_
       return r;
     };
     const Quad qu = quad(df, bu), qv = quad(df, bv);
-    const auto m = bits_mask(df, bits);
-    auto put = [&](hn::Vec<decltype(df)> x, float* dst) { hn::StoreU(hn::Compress(x, m), df, dst + count); };
+    auto put = [&](hn::Vec<decltype(df)> x, float* dst) { hn::StoreU(compress_bits(df, x, bits), df, dst + count); };
     put(hn::Load(df, bdx + v), out->dx);
     put(hn::Load(df, bdy + v), out->dy);
     put(qu.self, out->u);
@@ -305,10 +304,9 @@ int BlockPoints(int32_t pfx, int32_t pfy, int32_t pixel0, int32_t pixel_stride, 
     const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(column, step))), scale);
     const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(row, step))), scale);
     const auto pixel = hn::Add(p0, hn::Add(hn::Mul(row, stride), column));
-    const auto m = bits_mask(df, bits);
-    hn::StoreU(hn::Compress(dx, m), df, dx_out + count);
-    hn::StoreU(hn::Compress(dy, m), df, dy_out + count);
-    hn::StoreU(hn::Compress(pixel, hn::RebindMask(di, m)), di, pixel_out + count);
+    hn::StoreU(compress_bits(df, dx, bits), df, dx_out + count);
+    hn::StoreU(compress_bits(df, dy, bits), df, dy_out + count);
+    hn::StoreU(compress_bits(di, pixel, bits), di, pixel_out + count);
     count += __builtin_popcountll(bits);
   }
   return count;
