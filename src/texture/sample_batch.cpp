@@ -99,12 +99,20 @@ struct V4 {
 // detail::floor_exact: |x| < 2^23 truncated towards zero, minus 1 where
 // that went up; anything else (huge, inf, NaN) returned as it is.
 HWY_INLINE VF FloorExact(DF d, VF x) {
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_SSE4
+  // The rounding instruction (SSE4.1 roundps, AVX-512 vrndscaleps) gives
+  // the same floor, huge, infinite and NaN lanes unchanged, except that it
+  // keeps floor(-0) = -0 where the truncation gives +0: adding +0 turns
+  // -0 into +0 and leaves every other value as it is.
+  return hn::Add(hn::Floor(x), hn::Zero(d));
+#else
   const DI di;
   const MF small = hn::Lt(hn::Abs(x), hn::Set(d, 8388608.0f));  // false for NaN
   // Only small lanes convert (no NaN or out-of-range float -> int anywhere).
   const VF t = hn::ConvertTo(d, hn::ConvertTo(di, hn::IfThenElseZero(small, x)));
   const VF fl = hn::IfThenElse(hn::Gt(t, x), hn::Sub(t, hn::Set(d, 1.0f)), t);
   return hn::IfThenElse(small, fl, x);
+#endif
 }
 
 // detail::reduce_coord.
