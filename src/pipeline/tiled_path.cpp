@@ -237,7 +237,7 @@ struct TiledPath::TileState {
   uint32_t list_rgba[kListCap];
   alignas(64) int32_t list_pixel[kListCap];
   alignas(64) TexturePoints pt;
-  float r[kListCap], g[kListCap], b[kListCap], a[kListCap];
+  float r[kListCap], g[kListCap], b[kListCap];  // sampled base colour (no alpha: not read)
   // MSAA batch shading: where each shading point's colour goes (its pixel's
   // first sample and the samples that passed; SSAA: the sample itself).
   uint8_t* target[kBlockPixels];
@@ -833,14 +833,14 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
         if (!textured) {
           shade_list(sb, list_n);
         } else {
+          // (No alpha: the batch shaders do not read it.)
           sample_batch(*mat.base_color.texture, mat.base_color.sampler, list_n, ts.pt.u, ts.pt.v, ts.pt.dudx,
-                       ts.pt.dvdx, ts.pt.dudy, ts.pt.dvdy, ts.r, ts.g, ts.b, ts.a);
+                       ts.pt.dvdx, ts.pt.dudy, ts.pt.dvdy, ts.r, ts.g, ts.b, nullptr);
           ShadeBatch tb = sb;
           tb.constant_state = 0;  // textured: its own answer
           tb.tex_r = ts.r;
           tb.tex_g = ts.g;
           tb.tex_b = ts.b;
-          tb.tex_a = ts.a;
           shade_batch(tb, ts.pt.dx, ts.pt.dy, list_n, ts.rgba);
           // The colours to their blocks' pixels, a whole row in one copy.
           int n = 0;
@@ -1089,7 +1089,7 @@ void msaa_block_batched(const FrameContext& fc, const SetupTriangle& t, const Sh
     if (points == 0) return;
     if (sb.tex_r)
       sample_batch(*mat.base_color.texture, mat.base_color.sampler, points, ts.pt.u, ts.pt.v, ts.pt.dudx, ts.pt.dvdx, ts.pt.dudy,
-                   ts.pt.dvdy, ts.r, ts.g, ts.b, ts.a);
+                   ts.pt.dvdy, ts.r, ts.g, ts.b, nullptr);
     shade_batch(sb, ts.pt.dx, ts.pt.dy, points, ts.rgba);
     for (int i = 0; i < points; ++i)
       for (uint32_t m = ts.target_samples[i]; m; m &= m - 1)
@@ -1210,7 +1210,6 @@ void TiledPath::raster_msaa_tile(const FrameContext& fc, const std::vector<Front
         sb.tex_r = ts.r;
         sb.tex_g = ts.g;
         sb.tex_b = ts.b;
-        sb.tex_a = ts.a;
       }
       const SampleBox box = box_of(t);
       const int bx_lo = (std::max<int>(box.min_x, tx0) - tx0) / kBlockSize;

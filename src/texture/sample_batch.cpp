@@ -453,7 +453,7 @@ HWY_INLINE V4 TrilinearSample(DF d, const BatchTexture& t, VF u, VF v, VF dudx, 
 
 // One vector of points: `load` reads lanes of an input array at i, `store`
 // writes lanes of an output array (whole vectors, or the masked tail).
-template <class Load, class Store>
+template <bool kAlpha, class Load, class Store>
 HWY_INLINE void SampleVector(DF d, const BatchTexture& t, const BatchPointers& p, size_t i, const Load& load,
                              const Store& store) {
   const DI di;
@@ -475,27 +475,30 @@ HWY_INLINE void SampleVector(DF d, const BatchTexture& t, const BatchPointers& p
   store(c.r, p.r + i);
   store(c.g, p.g + i);
   store(c.b, p.b + i);
-  store(c.a, p.a + i);
+  // (Without alpha its arithmetic is dead code, which the compiler drops.)
+  if constexpr (kAlpha) store(c.a, p.a + i);
 }
 
+template <bool kAlpha>
 HWY_INLINE void SampleVector(DF d, const BatchTexture& t, const BatchPointers& p, size_t i) {
-  SampleVector(
+  SampleVector<kAlpha>(
       d, t, p, i, [&](const float* x) { return hn::LoadU(d, x); },
       [&](VF x, float* out) { hn::StoreU(x, d, out); });
 }
 
-void SampleBatchTarget(const BatchTexture& t, const BatchPointers& p, size_t n) {
+template <bool kAlpha>
+HWY_INLINE void SampleAll(const BatchTexture& t, const BatchPointers& p, size_t n) {
   const DF d;
   const size_t lanes = hn::Lanes(d);
   size_t i = 0;
-  for (; i + lanes <= n; i += lanes) SampleVector(d, t, p, i);
+  for (; i + lanes <= n; i += lanes) SampleVector<kAlpha>(d, t, p, i);
   if (i == n) return;
 #if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
   // The tail by masked loads and stores, which touch only its lanes (the
   // others load as 0: uv = 0 and zero derivatives, valid inputs whose
   // results are dropped), instead of copies through the stack.
   const auto m = hn::FirstN(d, n - i);
-  SampleVector(
+  SampleVector<kAlpha>(
       d, t, p, i, [&](const float* x) { return hn::MaskedLoad(m, d, x); },
       [&](VF x, float* out) { hn::BlendedStore(x, m, d, out); });
 #else
@@ -523,14 +526,22 @@ void SampleBatchTarget(const BatchTexture& t, const BatchPointers& p, size_t n) 
   }
   const BatchPointers tail{in[0], in[1],  in[2],  in[3],  in[4],
                            in[5], out[0], out[1], out[2], out[3]};
-  SampleVector(d, t, tail, 0);
+  SampleVector<kAlpha>(d, t, tail, 0);
   for (size_t k = 0; k < rest; ++k) {
     p.r[i + k] = out[0][k];
     p.g[i + k] = out[1][k];
     p.b[i + k] = out[2][k];
-    p.a[i + k] = out[3][k];
+    if constexpr (kAlpha) p.a[i + k] = out[3][k];
   }
 #endif
+}
+
+void SampleBatchTarget(const BatchTexture& t, const BatchPointers& p, size_t n) {
+  if (p.a) {
+    SampleAll<true>(t, p, n);
+  } else {
+    SampleAll<false>(t, p, n);
+  }
 }
 
 }  // namespace catmull::detail::HWY_NAMESPACE

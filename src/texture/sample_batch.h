@@ -12,7 +12,8 @@ namespace catmull::detail {
 // Samples `texture` with `sampler` at n points: uv (u[i], v[i]) with the
 // derivatives (dudx[i], dvdx[i]) and (dudy[i], dvdy[i]); writes linear RGBA
 // to r/g/b/a[i]: exactly what Texture::sample(uv, duv_dx, duv_dy, sampler)
-// returns. The derivative arrays are not read for kNearest and kBilinear
+// returns. `a` may be null: alpha is then neither computed nor written (the
+// batch shaders never read it). The derivative arrays are not read for kNearest and kBilinear
 // (they may then be null). No alignment needed; n may be anything (<= 0:
 // nothing). Outputs must not overlap the inputs. Thread-safe, allocates
 // nothing.
