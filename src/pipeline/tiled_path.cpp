@@ -474,13 +474,10 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
   auto aov_at = [&](int x, int y) {
     return AovSlots{depth_at(x, y), id_aov ? ts.id + tile_index(x, y) : nullptr};
   };
+  const BlockKernels kernels = block_kernels();  // (looked up once, not per block)
   // The id AOV of the pixels `pass` of the block at (x0, y0).
   auto write_ids = [&](int x0, int y0, uint64_t pass, uint32_t id) {
-    if (!id_aov) return;
-    for (uint64_t m = pass; m; m &= m - 1) {
-      const int p = std::countr_zero(m);
-      ts.id[tile_index(x0 + p % kBlockSize, y0 + p / kBlockSize)] = id;
-    }
+    if (id_aov) kernels.fill_rows(ts.id + tile_index(x0, y0), size_t(kTileSize), pass, id);
   };
 
   fill_floats(ts.z, std::size(ts.z), clear);  // (std::fill: 16-byte stores on baseline x86-64)
@@ -499,7 +496,6 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
   const bool hiz = fb.overdraw.empty();
   const DepthFunc func = fc.depth_func;
   const bool shade = o.shading != Shading::kNone;
-  const BlockKernels kernels = block_kernels();  // (looked up once, not per block)
   // The eye-depth AOV alone (no bary, no normal), perspective camera: SIMD.
   const bool simd_eye_depth = !fb.depth.empty() && fb.bary.empty() && fb.normal.empty() && !o.ndc && !fc.ortho;
 

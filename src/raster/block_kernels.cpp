@@ -45,6 +45,36 @@ HWY_INLINE hn::Mask<D> bits_mask(D d, uint64_t bits) {
   return hn::LoadMaskBits(d, bytes);
 }
 
+// Stores the lanes of x, pixels v .. v + Lanes(d) - 1 of a block (bits:
+// which of them, bit k for lane k), into a row-major image at
+// out + row * stride + column: a vector of 8 or more lanes is whole rows,
+// a narrower one part of a row. Masked stores (AVX2 and AVX-512 have real
+// ones; elsewhere Highway blends with what is there, which only this
+// thread writes); a whole row in one plain store.
+template <class D>
+HWY_INLINE void store_rows(D d, hn::Vec<D> x, uint64_t bits, hn::TFromD<D>* out, size_t stride, size_t v) {
+  constexpr size_t kMax = hn::MaxLanes(d);
+#if HWY_TARGET != HWY_SCALAR  // (no halves there)
+  if constexpr (kMax > size_t(kBlockSize)) {
+    static_assert(kMax == 2 * size_t(kBlockSize), "two rows a vector");
+    const hn::Half<D> dh;
+    hn::TFromD<D>* row = out + (v / kBlockSize) * stride;
+    const uint64_t lo = bits & 0xFF, hi = (bits >> 8) & 0xFF;
+    if (lo == 0xFF) hn::StoreU(hn::LowerHalf(dh, x), dh, row);
+    else if (lo) hn::BlendedStore(hn::LowerHalf(dh, x), bits_mask(dh, lo), dh, row);
+    if (hi == 0xFF) hn::StoreU(hn::UpperHalf(dh, x), dh, row + stride);
+    else if (hi) hn::BlendedStore(hn::UpperHalf(dh, x), bits_mask(dh, hi), dh, row + stride);
+  } else
+#endif
+  {
+    static_assert(kMax <= size_t(kBlockSize), "part of a row, or one");
+    const uint64_t all = (uint64_t{1} << hn::Lanes(d)) - 1;
+    hn::TFromD<D>* at = out + (v / kBlockSize) * stride + v % kBlockSize;
+    if (bits == all) hn::StoreU(x, d, at);
+    else if (bits) hn::BlendedStore(x, bits_mask(d, bits), d, at);
+  }
+}
+
 // Each edge's values at the first vector's pixels by two products, then
 // vector by vector by one add: a vector of n lanes is n / 8 rows further
 // on (n >= 8), so its values are the previous ones plus a * (n / 8) (exact:
@@ -176,28 +206,23 @@ void BlockReciprocal(float pv0, float pdvdx, float pdvdy, int32_t pfx, int32_t p
   const auto v0 = hn::Set(df, pv0), dvdx = hn::Set(df, pdvdx), dvdy = hn::Set(df, pdvdy);
   const auto one = hn::Set(df, 1.0f);
   const auto fx = hn::Set(di, pfx), fy = hn::Set(di, pfy), step = hn::Set(di, 256);
-  alignas(64) float w[kBlockPixels];
   for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
     const uint64_t lane_bits = (mask >> v) & ((n >= 64) ? ~uint64_t{0} : ((uint64_t{1} << n) - 1));
     if (lane_bits == 0) continue;
     const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(hn::Load(di, kLanes.column + v), step))), scale);
     const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(hn::Load(di, kLanes.row + v), step))), scale);
     const auto q = hn::Add(hn::Add(v0, hn::Mul(dvdx, dx)), hn::Mul(dvdy, dy));
-    hn::Store(hn::Div(one, q), df, w + v);
+    store_rows(df, hn::Div(one, q), lane_bits, out, stride, v);
   }
-  for (int row = 0; row < kBlockSize; ++row) {
-    const unsigned bits = unsigned(mask >> (kBlockSize * row)) & 0xffu;
-    if (bits == 0) continue;
-    float* dst = out + size_t(row) * stride;
-    const float* src = w + kBlockSize * row;
-    if (bits == 0xffu) {
-      std::memcpy(dst, src, sizeof(float) * kBlockSize);
-    } else {
-      for (unsigned b = bits; b; b &= b - 1) {
-        const int c = __builtin_ctz(b);
-        dst[c] = src[c];
-      }
-    }
+}
+
+void BlockFillRows(uint32_t* out, size_t stride, uint64_t mask, uint32_t value) {
+  const hn::ScalableTag<uint32_t> d;
+  const size_t n = hn::Lanes(d);
+  const auto x = hn::Set(d, value);
+  for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
+    const uint64_t lane_bits = (mask >> v) & ((n >= 64) ? ~uint64_t{0} : ((uint64_t{1} << n) - 1));
+    store_rows(d, x, lane_bits, out, stride, v);
   }
 }
 
@@ -400,6 +425,7 @@ HWY_EXPORT(CountCovered);
 HWY_EXPORT(FillFloats);
 HWY_EXPORT(BlockFill);
 HWY_EXPORT(BlockMatch);
+HWY_EXPORT(BlockFillRows);
 
 void fill_floats(float* dst, size_t n, float value) { HWY_DYNAMIC_DISPATCH(FillFloats)(dst, n, value); }
 
@@ -411,7 +437,11 @@ BlockKernels block_kernels() {
   const size_t i = chosen.GetIndex();
   return BlockKernels{HWY_DISPATCH_TABLE(BlockCoverage)[i], HWY_DISPATCH_TABLE(BlockDepthTest)[i],
                       HWY_DISPATCH_TABLE(BlockPoints)[i], HWY_DISPATCH_TABLE(BlockFill)[i],
-                      HWY_DISPATCH_TABLE(BlockMatch)[i]};
+                      HWY_DISPATCH_TABLE(BlockMatch)[i], HWY_DISPATCH_TABLE(BlockFillRows)[i]};
+}
+
+void block_fill_rows(uint32_t* out, size_t stride, uint64_t mask, uint32_t value) {
+  HWY_DYNAMIC_DISPATCH(BlockFillRows)(out, stride, mask, value);
 }
 
 void block_fill(uint32_t* block, uint64_t mask, uint32_t value) {

@@ -94,10 +94,15 @@ void block_fill(uint32_t* block, uint64_t mask, uint32_t value);
 // value.
 uint64_t block_match(const uint32_t* block, uint32_t value);
 
+// out[row * stride + column] = value for every pixel (column, row) of
+// `mask` of a block whose pixel (0, 0) is out[0] in a row-major image (the
+// tile's id AOV); the others keep theirs. No alignment needed.
+void block_fill_rows(uint32_t* out, size_t stride, uint64_t mask, uint32_t value);
+
 // The kernels a tile calls on every block (block_coverage, block_depth,
-// block_points, block_fill, block_match: the same functions), looked up once for the
-// chosen SIMD target: each HWY_DYNAMIC_DISPATCH is a call into libhwy and
-// an atomic load. Valid until the target changes (set_simd_target).
+// block_points, block_fill, block_match, block_fill_rows: the same
+// functions), looked up once for the chosen SIMD target: each
+// HWY_DYNAMIC_DISPATCH is a call into libhwy and an atomic load. Valid until the target changes (set_simd_target).
 struct BlockKernels {
   uint64_t (*coverage)(const BlockEdge* edges, int count);
   uint64_t (*depth)(const BlockDepth& args, uint64_t cover, float* z, float zrange[2]);
@@ -105,6 +110,7 @@ struct BlockKernels {
                 int32_t* pixel);
   void (*fill)(uint32_t* block, uint64_t mask, uint32_t value);
   uint64_t (*match)(const uint32_t* block, uint32_t value);
+  void (*fill_rows)(uint32_t* out, size_t stride, uint64_t mask, uint32_t value);
 };
 BlockKernels block_kernels();
 

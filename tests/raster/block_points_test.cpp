@@ -135,6 +135,42 @@ TEST(BlockFill, WritesExactlyTheMaskedEntriesOnEveryTarget) {
   ASSERT_TRUE(set_simd_target(""));
 }
 
+// block_fill_rows writes the value at exactly the mask's pixels of a block
+// in a row-major image (the tile's id AOV), whole and partial rows, and
+// nothing around them.
+TEST(BlockFillRows, WritesExactlyTheMaskedPixelsOnEveryTarget) {
+  std::mt19937 rng(20261221);
+  constexpr size_t kStride = 19;  // rows of another width, unaligned
+  for (const std::string& target : simd_targets()) {
+    ASSERT_TRUE(set_simd_target(target));
+    const BlockKernels k = block_kernels();
+    for (int i = 0; i < 500; ++i) {
+      const uint64_t r = (uint64_t(rng()) << 32) | rng();
+      // Empty, full, whole rows only, sparse, random.
+      const uint64_t mask = i == 0   ? 0
+                            : i == 1 ? ~uint64_t{0}
+                            : i % 4 == 0 ? (r & 0xFF00FF0000FF00FFull)
+                            : i % 4 == 1 ? (r & (r >> 9))
+                                         : r;
+      uint32_t image[kStride * kBlockSize + 8], via_table[kStride * kBlockSize + 8];
+      for (size_t p = 0; p < std::size(image); ++p) image[p] = via_table[p] = uint32_t(rng());
+      uint32_t want[std::size(image)];
+      std::copy(std::begin(image), std::end(image), want);
+      const uint32_t value = uint32_t(rng());
+      const size_t at = 1 + size_t(i % 3);  // pixel (0, 0): not on a vector boundary
+      for (int p = 0; p < kBlockPixels; ++p)
+        if (mask >> p & 1) want[at + size_t(p / kBlockSize) * kStride + size_t(p % kBlockSize)] = value;
+      block_fill_rows(image + at, kStride, mask, value);
+      k.fill_rows(via_table + at, kStride, mask, value);
+      for (size_t p = 0; p < std::size(image); ++p) {
+        ASSERT_EQ(image[p], want[p]) << target << " case " << i << " entry " << p;
+        ASSERT_EQ(via_table[p], want[p]) << target << " case " << i << " entry " << p;
+      }
+    }
+  }
+  ASSERT_TRUE(set_simd_target(""));
+}
+
 // block_kernels() follows set_simd_target: each target its own entry
 // points, the same ones every time it is chosen, computing what the
 // dispatched wrappers compute.
@@ -154,6 +190,7 @@ TEST(BlockKernels, FollowTheChosenTarget) {
       EXPECT_NE(k.points, other.points) << target;
       EXPECT_NE(k.fill, other.fill) << target;
       EXPECT_NE(k.match, other.match) << target;
+      EXPECT_NE(k.fill_rows, other.fill_rows) << target;
     }
     seen.push_back(k);
   }
