@@ -883,20 +883,18 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
              ++bx, e_blk[0] += step_x[0], e_blk[1] += step_x[1], e_blk[2] += step_x[2]) {
           const int b = by * kTileBlocks + bx;
           const int x0 = tx0 + bx * kBlockSize;
+          // Without branches per edge (they mispredict on a model's small
+          // triangles): every edge is written, and kept where it crosses.
           BlockEdge crossing[3];
           int crossing_count = 0;
           bool outside = false;
           for (int k = 0; k < 3; ++k) {
             const int64_t e0 = e_blk[k];
-            if (e0 + off_max[k] < 0) {
-              outside = true;
-              break;
-            }
-            if (e0 + off_min[k] >= 0) continue;
+            outside |= e0 + off_max[k] < 0;
             // Inside iff e0 + 256 (dx jj - dy ii) >= 0, i.e.
-            // dx jj - dy ii >= ceil(-e0 / 256).
-            const int64_t threshold = -(e0 >> kSubpixelBits);  // ceil(-e0 / 256), exactly
-            crossing[crossing_count++] = BlockEdge{e[k].dx, -e[k].dy, int32_t(-threshold)};
+            // dx jj - dy ii >= ceil(-e0 / 256) = -(e0 >> 8), exactly.
+            crossing[crossing_count] = BlockEdge{e[k].dx, -e[k].dy, int32_t(e0 >> kSubpixelBits)};
+            crossing_count += int(e0 + off_min[k] < 0);
           }
           if (outside) continue;
           uint64_t cover = ts.valid[b];
