@@ -19,7 +19,9 @@ struct Edge {
   // Top-left rule: a sample with E == 0 is inside only on a left edge
   // (going up, dy < 0) or a top edge (horizontal, going right: the third
   // vertex is below it).
-  bool top_left() const { return dy < 0 || (dy == 0 && dx > 0); }
+  // (Bitwise, not short-circuit: the compiler made a branch of `||`, which
+  // mispredicts on every other edge of a model's triangles.)
+  bool top_left() const { return (dy < 0) | ((dy == 0) & (dx > 0)); }
   int64_t eval(int64_t px, int64_t py) const { return dx * (py - ya) - dy * (px - xa); }
 };
 
