@@ -7,6 +7,7 @@
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 #include <hwy/highway.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -155,10 +156,14 @@ HWY_INLINE uint64_t depth_test(const BlockDepth& a, uint64_t cover, float* z, fl
   const auto offset = hn::Set(df, a.offset);
   const auto zero = hn::Zero(df), one = hn::Set(df, 1.0f);
   const auto fx = hn::Set(di, a.fx), fy = hn::Set(di, a.fy), step = hn::Set(di, 256);
+  // Every vector, without branches on its coverage or its result (they
+  // mispredict on a model's small triangles), and the block's depth range
+  // from the values stored (range_of's, without reading them back).
+  const auto inf = hn::Set(df, INFINITY), ninf = hn::Set(df, -INFINITY);
+  auto lo = inf, hi = ninf;
   uint64_t pass_bits = 0;
   for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
     const uint64_t lane_bits = (cover >> v) & ((n >= 64) ? ~uint64_t{0} : ((uint64_t{1} << n) - 1));
-    if (lane_bits == 0) continue;
     const auto covered = bits_mask(df, lane_bits);
     const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(hn::Load(di, kLanes.column + v), step))), scale);
     const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(hn::Load(di, kLanes.row + v), step))), scale);
@@ -175,12 +180,19 @@ HWY_INLINE uint64_t depth_test(const BlockDepth& a, uint64_t cover, float* z, fl
     else if constexpr (kFunc == DepthFunc::kGEqual) ok = hn::Ge(zs, stored);
     else ok = hn::Eq(zero, zero);  // kAlways
     const auto pass = hn::And(covered, ok);
-    const uint64_t bits = mask_bits(df, pass);
-    if (bits == 0) continue;
-    pass_bits |= bits << v;
-    if (a.write) hn::Store(hn::IfThenElse(pass, zs, stored), df, z + v);
+    pass_bits |= mask_bits(df, pass) << v;
+    if (a.write) {
+      const auto kept = hn::IfThenElse(pass, zs, stored);
+      hn::Store(kept, df, z + v);
+      const auto nan = hn::IsNaN(kept);
+      lo = hn::Min(lo, hn::IfThenElse(nan, ninf, kept));
+      hi = hn::Max(hi, hn::IfThenElse(nan, inf, kept));
+    }
   }
-  if (a.write && pass_bits) range_of(df, z, zrange);
+  if (a.write && pass_bits) {
+    zrange[0] = hn::GetLane(hn::MinOfLanes(df, lo));
+    zrange[1] = hn::GetLane(hn::MaxOfLanes(df, hi));
+  }
   return pass_bits;
 }
 
@@ -460,17 +472,22 @@ uint64_t count_covered(const PixelEdgeFn all_edges[3], int x0, int y0, int w, in
   // limits.h), so that a rectangle no edge crosses (a hidden layer over a
   // whole tile) costs no dispatch; a hidden layer's diagonal tile has one
   // crossing edge of three.
+  // (Without a branch per edge, which would mispredict: every edge is
+  // written and kept where it crosses.)
   PixelEdgeFn edges[3];
   int count = 0;
+  bool outside = false;
   for (int k = 0; k < 3; ++k) {
     const PixelEdgeFn& e = all_edges[k];
     const int64_t e0 = e.e00 + e.a * x0 + e.b * y0;
     const int64_t ax = e.a * (w - 1), by = e.b * (h - 1);
-    const int64_t lowest = e0 + (ax < 0 ? ax : 0) + (by < 0 ? by : 0);
-    const int64_t highest = e0 + (ax > 0 ? ax : 0) + (by > 0 ? by : 0);
-    if (highest < 0) return 0;
-    if (lowest < 0) edges[count++] = e;
+    const int64_t lowest = e0 + std::min<int64_t>(ax, 0) + std::min<int64_t>(by, 0);
+    const int64_t highest = e0 + std::max<int64_t>(ax, 0) + std::max<int64_t>(by, 0);
+    outside |= highest < 0;
+    edges[count] = e;
+    count += int(lowest < 0);
   }
+  if (outside) return 0;
   if (count == 0) return uint64_t(w) * uint64_t(h);
   return HWY_DYNAMIC_DISPATCH(CountCovered)(edges, count, x0, y0, w, h);
 }
