@@ -748,8 +748,13 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
         ++counters.hiz_tiles;
         counters.fragments += count_covered(edge_fns(e), px_lo, py_lo, px_hi - px_lo + 1, py_hi - py_lo + 1);
       };
+      // The record's depth range over its pixels in the tile, for
+      // hierarchical Z: once per record (per block it cost about as much as
+      // the exact depth test it would save).
+      const DepthBounds record_bounds =
+          hiz ? depth_bounds(t, px_lo, py_lo, px_hi - px_lo, py_hi - py_lo) : DepthBounds{NAN, NAN};
       // Whole-tile depth test for a triangle over several blocks: its depth
-      // range over the tile against the tile's stored range.
+      // range against the tile's stored range.
       const int blocks = (bx_hi - bx_lo + 1) * (by_hi - by_lo + 1);
       if (hiz && blocks > 4) {
         if (ts.range_dirty) {
@@ -762,7 +767,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
             }
           ts.range_dirty = false;
         }
-        if (hiz_rejects(func, depth_bounds(t, tx0, ty0, tw - 1, th - 1), ts.tile_min, ts.tile_max)) {
+        if (hiz_rejects(func, record_bounds, ts.tile_min, ts.tile_max)) {
           // Over the whole tile (a screen-filling layer's, mostly): every
           // pixel, without the call.
           bool tile_inside = box.min_x <= tx0 && box.max_x >= tx0 + tw - 1 && box.min_y <= ty0 && box.max_y >= ty0 + th - 1;
@@ -780,11 +785,6 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
         }
       }
 
-      // The record's depth range over its pixels in the tile, for the
-      // blocks' hierarchical Z: once per record (per block it cost about
-      // as much as the exact depth test it would save).
-      const DepthBounds record_bounds =
-          hiz ? depth_bounds(t, px_lo, py_lo, px_hi - px_lo, py_hi - py_lo) : DepthBounds{NAN, NAN};
       // A triangle over a few blocks, against their stored ranges together:
       // hidden in all of them (a model's back faces behind its front ones,
       // mostly), it is counted as above instead of walked block by block.
