@@ -156,14 +156,19 @@ HWY_INLINE uint64_t depth_test(const BlockDepth& a, uint64_t cover, float* z, fl
   const auto offset = hn::Set(df, a.offset);
   const auto zero = hn::Zero(df), one = hn::Set(df, 1.0f);
   const auto fx = hn::Set(di, a.fx), fy = hn::Set(di, a.fy), step = hn::Set(di, 256);
-  // Every vector, without branches on its coverage or its result (they
-  // mispredict on a model's small triangles), and the block's depth range
-  // from the values stored (range_of's, without reading them back).
+  // With 16 lanes (4 vectors a block): every vector, without branches on
+  // its coverage or its result (they mispredict on a model's small
+  // triangles), and the block's depth range from the values stored
+  // (range_of's, without reading them back). Narrower vectors skip those
+  // without a covered lane, then those without a passing one: over twice
+  // as many vectors a block, skipping saves more than it mispredicts.
+  constexpr bool kEveryVector = hn::MaxLanes(df) >= 16;
   const auto inf = hn::Set(df, INFINITY), ninf = hn::Set(df, -INFINITY);
   auto lo = inf, hi = ninf;
   uint64_t pass_bits = 0;
   for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
     const uint64_t lane_bits = (cover >> v) & ((n >= 64) ? ~uint64_t{0} : ((uint64_t{1} << n) - 1));
+    if (!kEveryVector && lane_bits == 0) continue;
     const auto covered = bits_mask(df, lane_bits);
     const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(hn::Load(di, kLanes.column + v), step))), scale);
     const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(hn::Load(di, kLanes.row + v), step))), scale);
@@ -180,18 +185,26 @@ HWY_INLINE uint64_t depth_test(const BlockDepth& a, uint64_t cover, float* z, fl
     else if constexpr (kFunc == DepthFunc::kGEqual) ok = hn::Ge(zs, stored);
     else ok = hn::Eq(zero, zero);  // kAlways
     const auto pass = hn::And(covered, ok);
-    pass_bits |= mask_bits(df, pass) << v;
+    const uint64_t bits = mask_bits(df, pass);
+    if (!kEveryVector && bits == 0) continue;
+    pass_bits |= bits << v;
     if (a.write) {
       const auto kept = hn::IfThenElse(pass, zs, stored);
       hn::Store(kept, df, z + v);
-      const auto nan = hn::IsNaN(kept);
-      lo = hn::Min(lo, hn::IfThenElse(nan, ninf, kept));
-      hi = hn::Max(hi, hn::IfThenElse(nan, inf, kept));
+      if constexpr (kEveryVector) {
+        const auto nan = hn::IsNaN(kept);
+        lo = hn::Min(lo, hn::IfThenElse(nan, ninf, kept));
+        hi = hn::Max(hi, hn::IfThenElse(nan, inf, kept));
+      }
     }
   }
   if (a.write && pass_bits) {
-    zrange[0] = hn::GetLane(hn::MinOfLanes(df, lo));
-    zrange[1] = hn::GetLane(hn::MaxOfLanes(df, hi));
+    if constexpr (kEveryVector) {
+      zrange[0] = hn::GetLane(hn::MinOfLanes(df, lo));
+      zrange[1] = hn::GetLane(hn::MaxOfLanes(df, hi));
+    } else {
+      range_of(df, z, zrange);  // (skipped vectors count too)
+    }
   }
   return pass_bits;
 }
