@@ -716,6 +716,13 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
     const BinRecord* end = ch.bin_items.data() + ch.bin_start[size_t(tile) + 1];
     for (; it != end; ++it) {
       if (end - it > 4) __builtin_prefetch(it + 4);
+      // A stored SetupTriangle (a shaded soup's) was written by the front
+      // end long before and is out of the cache: the lines shading reads
+      // are asked for two records ahead (the tiny path shades at once).
+      if (shade && end - it > 2 && has_stored_triangle(it[2])) {
+        const char* base = reinterpret_cast<const char*>(&full_triangle(ch, it[2]));
+        for (int line = 0; line < 5; ++line) __builtin_prefetch(base + 64 * line);
+      }
       const BinRecord& t = *it;
       const MaterialBinding& mat = fc.materials[t.mesh];
       // A record that does not shade as a batch writes (or blends) its
