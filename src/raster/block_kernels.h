@@ -102,7 +102,8 @@ void block_fill_rows(uint32_t* out, size_t stride, uint64_t mask, uint32_t value
 // The kernels a tile calls on every block (block_coverage, block_depth,
 // block_points, block_fill, block_match, block_fill_rows: the same
 // functions), looked up once for the chosen SIMD target: each
-// HWY_DYNAMIC_DISPATCH is a call into libhwy and an atomic load. Valid until the target changes (set_simd_target).
+// HWY_DYNAMIC_DISPATCH is a call into libhwy and an atomic load. Valid
+// until the target changes (set_simd_target).
 struct BlockKernels {
   uint64_t (*coverage)(const BlockEdge* edges, int count);
   uint64_t (*depth)(const BlockDepth& args, uint64_t cover, float* z, float zrange[2]);

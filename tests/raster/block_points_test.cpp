@@ -146,10 +146,13 @@ TEST(BlockFillRows, WritesExactlyTheMaskedPixelsOnEveryTarget) {
     const BlockKernels k = block_kernels();
     for (int i = 0; i < 500; ++i) {
       const uint64_t r = (uint64_t(rng()) << 32) | rng();
+      uint64_t whole_rows = 0;  // the rows of r's low 8 bits, each whole
+      for (int row = 0; row < kBlockSize; ++row)
+        if (r >> row & 1) whole_rows |= uint64_t{0xFF} << (kBlockSize * row);
       // Empty, full, whole rows only, sparse, random.
       const uint64_t mask = i == 0   ? 0
                             : i == 1 ? ~uint64_t{0}
-                            : i % 4 == 0 ? (r & 0xFF00FF0000FF00FFull)
+                            : i % 4 == 0 ? whole_rows
                             : i % 4 == 1 ? (r & (r >> 9))
                                          : r;
       uint32_t image[kStride * kBlockSize + 8], via_table[kStride * kBlockSize + 8];

@@ -6,7 +6,8 @@
 // integers, NaN, infinities, signed zeros and subnormals; derivatives from
 // magnification to footprints past the last level, exact powers of two,
 // anisotropic ones, and NaN, infinite and overflowing ones. Batch sizes
-// cover the empty batch, the tail of every vector width and whole vectors.
+// cover the empty batch, the tail of every vector width and whole vectors,
+// with alpha and without (a null alpha array).
 // Also: log2_fixed (the level-of-detail log2 both paths share) is exact on
 // powers of two and close to log2 elsewhere, and two hand-computed values.
 #include "texture/sample_batch.h"
@@ -172,29 +173,40 @@ std::string describe(const SamplerState& s, int w, int h, ColorSpace space) {
 
 // Runs sample_batch over p in batches of the given sizes (cycled), the
 // batches starting at consecutive points, and compares every result with
-// `want` (4 floats per point).
+// `want` (4 floats per point); then again without alpha (a null `a`: the
+// batch shaders' call), whose r, g, b must be the same.
 int compare_batches(const Texture& tex, const SamplerState& s, const Points& p,
                     const std::vector<glm::vec4>& want, const std::vector<int>& sizes,
                     const std::string& label) {
   const size_t n = p.size();
   std::vector<float> r(n + 1, -1.0f), g(n + 1, -1.0f), b(n + 1, -1.0f), a(n + 1, -1.0f);
+  std::vector<float> r3(n + 1, -1.0f), g3(n + 1, -1.0f), b3(n + 1, -1.0f);
   const bool null_derivatives = s.filter != TextureFilter::kTrilinear;
-  size_t start = 0;
-  for (size_t k = 0; start < n; ++k) {
-    const int count = int(std::min<size_t>(size_t(sizes[k % sizes.size()]), n - start));
-    auto at = [&](const std::vector<float>& x) {
-      return null_derivatives ? nullptr : x.data() + start;
-    };
-    sample_batch(tex, s, count, p.u.data() + start, p.v.data() + start, at(p.dudx), at(p.dvdx),
-                 at(p.dudy), at(p.dvdy), r.data() + start, g.data() + start, b.data() + start,
-                 a.data() + start);
-    start += size_t(count);
+  for (bool alpha : {true, false}) {
+    size_t start = 0;
+    for (size_t k = 0; start < n; ++k) {
+      const int count = int(std::min<size_t>(size_t(sizes[k % sizes.size()]), n - start));
+      auto at = [&](const std::vector<float>& x) {
+        return null_derivatives ? nullptr : x.data() + start;
+      };
+      if (alpha) {
+        sample_batch(tex, s, count, p.u.data() + start, p.v.data() + start, at(p.dudx), at(p.dvdx),
+                     at(p.dudy), at(p.dvdy), r.data() + start, g.data() + start, b.data() + start,
+                     a.data() + start);
+      } else {
+        sample_batch(tex, s, count, p.u.data() + start, p.v.data() + start, at(p.dudx), at(p.dvdx),
+                     at(p.dudy), at(p.dvdy), r3.data() + start, g3.data() + start, b3.data() + start,
+                     nullptr);
+      }
+      start += size_t(count);
+    }
   }
   EXPECT_EQ(r[n], -1.0f) << "wrote past the batch";
+  EXPECT_EQ(r3[n], -1.0f) << "wrote past the batch (no alpha)";
   int failures = 0;
   for (size_t i = 0; i < n; ++i) {
     const float got[4] = {r[i], g[i], b[i], a[i]};
-    bool ok = true;
+    bool ok = same_bits(r3[i], want[i][0]) && same_bits(g3[i], want[i][1]) && same_bits(b3[i], want[i][2]);
     for (int c = 0; c < 4; ++c) ok = ok && same_bits(got[c], want[i][c]);
     if (!ok && ++failures <= 5) {
       ADD_FAILURE() << label << " point " << i << " uv (" << p.u[i] << ", " << p.v[i] << ") dx ("
