@@ -82,7 +82,6 @@ TEST(BlockPoints, EqualsTheScalarArithmeticOnEveryTarget) {
   ASSERT_TRUE(set_simd_target(""));
 }
 
-// block_fill writes exactly the masked entries of a block, on every target.
 // block_match finds exactly the entries equal to the value, on every target.
 TEST(BlockMatch, FindsExactlyTheEqualEntriesOnEveryTarget) {
   std::mt19937 rng(20261221);
@@ -109,6 +108,7 @@ TEST(BlockMatch, FindsExactlyTheEqualEntriesOnEveryTarget) {
   ASSERT_TRUE(set_simd_target(""));
 }
 
+// block_fill writes exactly the masked entries of a block, on every target.
 TEST(BlockFill, WritesExactlyTheMaskedEntriesOnEveryTarget) {
   std::mt19937 rng(20261220);
   for (const std::string& target : simd_targets()) {
