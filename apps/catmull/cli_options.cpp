@@ -146,7 +146,8 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
                      "SIMD target of the fast path's kernels: best (default) or one of 'catmull info' "
                      "(e.g. AVX2, SSE4, SCALAR); the image is the same");
   render->add_flag("--stats", out.stats,
-                   "print the render's counters, the path and the SIMD target used (one line per view)");
+                   "print the render's counters, the path and the SIMD target used (one line per view); "
+                   "counting every covered sample costs a little time");
   add_enum(*render, "--depth", o.depth_mode,
            {{"reversed", DepthMode::kReversed}, {"standard", DepthMode::kStandard}},
            "reversed (default) or standard");
@@ -236,6 +237,8 @@ int parse_command_line(int argc, char** argv, RenderCommand& out) {
       return 0;
     }
     out.simd = canonical_simd_target(out.simd);
+    // The printed counters are exact: every covered sample, hidden or not.
+    o.count_hidden_fragments = out.stats;
     if (!resolution.empty()) {
       const auto v = parse_list("--resolution", resolution, 2, 2);
       if (v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))

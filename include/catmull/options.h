@@ -120,6 +120,16 @@ struct RenderOptions {
   std::optional<TextureFilter> texture_filter;
   int anisotropy = 1;  // > 1: anisotropic filtering up to this many probes (--aniso)
   uint32_t aovs = kAovNone;
+  // RenderStats::fragments on the fast path: also count the samples of the
+  // triangles that hierarchical Z hides in a whole tile, or in a few blocks
+  // at once, before their blocks are visited (hiz_tiles_rejected counts
+  // those parts). Counting them walks each one's rows, about 8% of a frame
+  // with heavy overdraw, so it is off by default, as a GPU counts nothing
+  // without a statistics query: then `fragments` leaves those samples out.
+  // The reference and scanline paths (no hierarchical Z) count every
+  // covered sample either way; the image never depends on it. The CLI's
+  // --stats turns it on.
+  bool count_hidden_fragments = false;
 
   // Anti-aliasing (conventions.md, "MSAA"): samples per pixel, 1, 2, 4, 8 or
   // 16, at the standard Direct3D / Vulkan positions. msaa: coverage and depth

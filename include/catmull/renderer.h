@@ -24,7 +24,10 @@ struct RenderStats {
   // pixels whose centres it misses. Not rasterized.
   uint64_t triangles_empty = 0;
   uint64_t triangles_rasterized = 0; // set up and sent to the rasterizer (after clipping)
-  uint64_t fragments = 0;            // samples covered
+  // Samples covered. The fast path leaves out those of the triangle parts
+  // hierarchical Z rejects whole (hiz_tiles_rejected) unless
+  // RenderOptions::count_hidden_fragments is set.
+  uint64_t fragments = 0;
   uint64_t fragments_shaded = 0;     // samples that passed the depth test
   // Colour shader runs: one per shaded sample at 1x and under SSAA (less
   // shading_skipped), one per pixel per triangle under MSAA; 0 with

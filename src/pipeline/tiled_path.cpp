@@ -494,6 +494,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
   // Hierarchical Z cannot skip samples whose coverage must be counted per
   // pixel (the overdraw AOV counts every covered sample, at any depth).
   const bool hiz = fb.overdraw.empty();
+  const bool count_hidden_fragments = o.count_hidden_fragments;
   const DepthFunc func = fc.depth_func;
   const bool shade = o.shading != Shading::kNone;
   // The eye-depth AOV alone (no bary, no normal), perspective camera: SIMD.
@@ -748,12 +749,14 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
         continue;
       }
 
-      // Hidden by hierarchical Z (below): the samples it covers in the tile
-      // are counted, row by row (count_covered: the whole rectangle at once
-      // when no edge crosses it), and its blocks are not walked.
+      // Hidden by hierarchical Z (below): its blocks are not walked. The
+      // samples it covers in the tile are counted only when the options ask
+      // (count_hidden_fragments), row by row (count_covered: the whole
+      // rectangle at once when no edge crosses it).
       auto count_hidden = [&] {
         ++counters.hiz_tiles;
-        counters.fragments += count_covered(edge_fns(e), px_lo, py_lo, px_hi - px_lo + 1, py_hi - py_lo + 1);
+        if (count_hidden_fragments)
+          counters.fragments += count_covered(edge_fns(e), px_lo, py_lo, px_hi - px_lo + 1, py_hi - py_lo + 1);
       };
       // The record's depth range over its pixels in the tile, for
       // hierarchical Z: once per record (per block it cost about as much as
@@ -777,7 +780,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
         if (hiz_rejects(func, record_bounds, ts.tile_min, ts.tile_max)) {
           // Over the whole tile (a screen-filling layer's, mostly): every
           // pixel, without the call.
-          bool tile_inside = box.min_x <= tx0 && box.max_x >= tx0 + tw - 1 && box.min_y <= ty0 && box.max_y >= ty0 + th - 1;
+          bool tile_inside = count_hidden_fragments && box.min_x <= tx0 && box.max_x >= tx0 + tw - 1 &&
+                             box.min_y <= ty0 && box.max_y >= ty0 + th - 1;
           for (int k = 0; k < 3 && tile_inside; ++k) {
             const PixelEdge& pe = e[k];
             tile_inside &= edge_min(pe.e00 + pe.a * tx0 + pe.b * ty0, pe.a, pe.b, tw - 1, th - 1) >= 0;

@@ -619,6 +619,9 @@ RenderOptions sized(int width, int height, uint32_t aovs = kAovAll) {
   o.width = width;
   o.height = height;
   o.aovs = aovs;
+  // The counters are compared with the reference path's: every covered
+  // sample counted, hidden or not.
+  o.count_hidden_fragments = true;
   return o;
 }
 

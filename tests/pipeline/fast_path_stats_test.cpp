@@ -39,8 +39,10 @@ struct Rendered {
   TargetVector<uint8_t> color;
 };
 
-Rendered render(const Scene& scene, Shading shading, RenderPath path, uint32_t aovs = kAovNone) {
+Rendered render(const Scene& scene, Shading shading, RenderPath path, uint32_t aovs = kAovNone,
+                bool count_hidden = true) {
   RenderOptions o;
+  o.count_hidden_fragments = count_hidden;
   o.width = 200;
   o.height = 150;
   o.ndc = true;
@@ -76,6 +78,17 @@ TEST(FastPathStats, HierarchicalZRejectsHiddenLayers) {
   EXPECT_EQ(r.color, f.color);
   EXPECT_EQ(r.stats.fragments, f.stats.fragments);
   EXPECT_EQ(r.stats.fragments_shaded, f.stats.fragments_shaded);
+  // Not asked to count hidden samples (the default), the fast path leaves
+  // out those of the parts hierarchical Z rejected whole, and nothing else.
+  const Rendered q = render(front, Shading::kUnlit, RenderPath::kFast, kAovNone, false);
+  EXPECT_EQ(q.color, f.color);
+  EXPECT_EQ(q.stats.hiz_tiles_rejected, f.stats.hiz_tiles_rejected);
+  EXPECT_EQ(q.stats.fragments_shaded, f.stats.fragments_shaded);
+  EXPECT_LT(q.stats.fragments, f.stats.fragments);
+  EXPECT_GE(q.stats.fragments, q.stats.fragments_shaded);
+  // The reference path has no hierarchical Z: it counts every sample.
+  const Rendered rq = render(front, Shading::kUnlit, RenderPath::kReference, kAovNone, false);
+  EXPECT_EQ(rq.stats.fragments, r.stats.fragments);
 }
 
 TEST(FastPathStats, SetupOnDemandBuildsOnlyWhatPassesTheDepthTest) {
