@@ -21,8 +21,10 @@
 // offset_x/offset_y) and stores each row of a vector straight into the
 // framebuffer, whole when the mask covers it, else masked.
 #include "shading/shade_batch.h"
+#include "simd/cpu_traits.h"
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cstring>
 #include <type_traits>
@@ -69,6 +71,7 @@ struct BatchContext {
   glm::vec3 half_inf;  // eye at infinity: H = safe_normalize(L + L), the same for all
   float normal_sign;   // -0.0f on back faces (n = -n flips the sign bit), else +0.0f
   const SrgbTables* srgb;
+  bool srgb_gather;  // the one-gather table by a gather always (srgb_gathers)
 };
 
 enum class BatchKind { kColor, kBlinn, kPhong, kNormal };
@@ -167,26 +170,41 @@ HWY_INLINE VF Clamp01(DF d, VF x) {
   return hn::IfThenElseZero(hn::Gt(x, hn::Zero(d)), hn::IfThenElse(hn::Lt(x, one), x, one));
 }
 
-// encode_srgb8 (see SrgbTables).
-HWY_INLINE VI EncodeSrgb(DF d, const SrgbTables& t, VF x) {
+// Whether GatherIndex is one instruction here (AVX2, AVX-512), not a load a
+// lane.
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
+constexpr bool kNativeGather = true;
+#else
+constexpr bool kNativeGather = false;
+#endif
+
+// encode_srgb8 (see SrgbTables). gather: read the one-gather table by a
+// gather always (BatchContext::srgb_gather).
+HWY_INLINE VI EncodeSrgb(DF d, const SrgbTables& t, bool gather, VF x) {
   const DI di;
   const VF c = Clamp01(d, x);  // >= +0
   const VI bits = hn::BitCast(di, c);
   if (HWY_LIKELY(t.one_gather)) {
     const VI j = hn::Max(hn::Sub(hn::ShiftRight<SrgbTables::kShift>(bits), hn::Set(di, t.first)),
                          hn::Zero(di));
-    // Neighbouring fragments have nearly the same colour: where every
-    // lane's entry is among the Lanes(d) around lane 0's, one load and a
-    // lane permutation read them (the same entries as the gather, which
-    // costs a load a lane).
-    const int32_t lanes = int32_t(hn::Lanes(di));
-    const int32_t j0 = std::max(hn::GetLane(j) - lanes / 2, 0);
-    const VI rel = hn::Sub(j, hn::Set(di, j0));
     VI e;
-    if (hn::AllTrue(di, hn::And(hn::Gt(rel, hn::Set(di, -1)), hn::Lt(rel, hn::Set(di, lanes))))) {
-      e = hn::TableLookupLanes(hn::LoadU(di, t.entry + j0), hn::IndicesFromVec(di, rel));
-    } else {
+    if (kNativeGather && gather) {
       e = hn::GatherIndex(di, t.entry, j);
+    } else {
+      // Neighbouring fragments have nearly the same colour: where every
+      // lane's entry is among the Lanes(d) around lane 0's, one load and a
+      // lane permutation read them (the same entries as the gather, which
+      // costs a load a lane on some cores). The test is a branch on the
+      // data, mispredicted where the colours jump (a texture's edges): on
+      // a core with fast gathers the gather alone is quicker.
+      const int32_t lanes = int32_t(hn::Lanes(di));
+      const int32_t j0 = std::max(hn::GetLane(j) - lanes / 2, 0);
+      const VI rel = hn::Sub(j, hn::Set(di, j0));
+      if (hn::AllTrue(di, hn::And(hn::Gt(rel, hn::Set(di, -1)), hn::Lt(rel, hn::Set(di, lanes))))) {
+        e = hn::TableLookupLanes(hn::LoadU(di, t.entry + j0), hn::IndicesFromVec(di, rel));
+      } else {
+        e = hn::GatherIndex(di, t.entry, j);
+      }
     }
     const VI offset = hn::And(bits, hn::Set(di, (1 << SrgbTables::kShift) - 1));
     const VI code = hn::And(e, hn::Set(di, 0xFF));
@@ -289,7 +307,8 @@ HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy, const Tex& 
              hn::IfThenElse(lit, hn::Add(rgb.z, spec), rgb.z)};
     }
     const SrgbTables& srgb = *c.srgb;
-    return Pack(EncodeSrgb(d, srgb, rgb.x), EncodeSrgb(d, srgb, rgb.y), EncodeSrgb(d, srgb, rgb.z));
+    return Pack(EncodeSrgb(d, srgb, c.srgb_gather, rgb.x), EncodeSrgb(d, srgb, c.srgb_gather, rgb.y),
+                EncodeSrgb(d, srgb, c.srgb_gather, rgb.z));
   }
 }
 
@@ -580,6 +599,14 @@ const SrgbTables& srgb_tables() {
   return tables;
 }
 
+// set_srgb_gathers_for_test's choice: -1 auto (fast_gathers), 0, 1.
+std::atomic<int> srgb_gather_mode{-1};
+
+bool srgb_gathers() {
+  const int mode = srgb_gather_mode.load(std::memory_order_relaxed);
+  return mode < 0 ? fast_gathers() : mode != 0;
+}
+
 // The batches that are one colour: the built-in modes without varyings
 // (kFlat, and those shade_fragment paints black), and kUnlit / kGouraud of a
 // triangle whose colour is constant (SetupTriangle::constant_color) with no
@@ -618,6 +645,7 @@ BatchContext make_context(const SetupTriangle& t, const Lighting& lighting) {
                                         : glm::vec3(0.0f);
   c.normal_sign = t.back_facing ? -0.0f : 0.0f;
   c.srgb = &srgb_tables();
+  c.srgb_gather = srgb_gathers();
   return c;
 }
 
@@ -627,6 +655,8 @@ const Lighting& lighting_of(const ShadeBatch& b) {
 }
 
 }  // namespace
+
+void set_srgb_gathers_for_test(int mode) { srgb_gather_mode.store(mode < 0 ? -1 : mode != 0 ? 1 : 0); }
 
 void shade_batch(const ShadeBatch& b, const float* dx, const float* dy, int n, uint32_t* rgba) {
   if (n <= 0) return;

@@ -72,4 +72,12 @@ void shade_batch(const ShadeBatch& b, const float* dx, const float* dy, int n, u
 void shade_block(const ShadeBatch& b, int32_t fx, int32_t fy, uint64_t mask, uint8_t* color,
                  size_t stride_bytes);
 
+// How the kernels read the sRGB encode's table (the colours are the same
+// either way): by a gather a vector (1), or by one load and a lane
+// permutation where a vector's entries are close and a gather elsewhere
+// (0), or whichever suits the CPU (-1, the default: gathers where
+// fast_gathers() says they are cheap). For tests, which run both; set it
+// between renders, not during one.
+void set_srgb_gathers_for_test(int mode);
+
 }  // namespace catmull::detail

@@ -688,20 +688,27 @@ TEST(ShadeBatch, SrgbEncodeMatchesAtEveryThreshold) {
     if (!perspective) {
       EXPECT_TRUE(want == affine);
     }
-    for (const std::string& target : simd_targets()) {
-      ASSERT_TRUE(set_simd_target(target));
-      std::fill(got.begin(), got.end(), 0u);
-      shade_batch(b, dx.data(), dy.data(), n, got.data());
-      int bad = 0;
-      for (int i = 0; i < n && bad < 10; ++i) {
-        if (got[i] != want[i]) {
-          ++bad;
-          ADD_FAILURE() << target << (perspective ? " perspective" : " affine") << " fragment " << i
-                        << ": dx " << dx[i] << " dy " << dy[i] << ": got 0x" << std::hex << got[i]
-                        << ", want 0x" << want[i] << std::dec;
+    // The table read by gathers alone and by loads and permutations where
+    // the entries are close (the values above are sorted in runs, so both
+    // ways are taken), whichever this CPU would pick.
+    for (const int gathers : {0, 1}) {
+      set_srgb_gathers_for_test(gathers);
+      for (const std::string& target : simd_targets()) {
+        ASSERT_TRUE(set_simd_target(target));
+        std::fill(got.begin(), got.end(), 0u);
+        shade_batch(b, dx.data(), dy.data(), n, got.data());
+        int bad = 0;
+        for (int i = 0; i < n && bad < 10; ++i) {
+          if (got[i] != want[i]) {
+            ++bad;
+            ADD_FAILURE() << target << (perspective ? " perspective" : " affine") << " gathers " << gathers
+                          << " fragment " << i << ": dx " << dx[i] << " dy " << dy[i] << ": got 0x" << std::hex
+                          << got[i] << ", want 0x" << want[i] << std::dec;
+          }
         }
       }
     }
+    set_srgb_gathers_for_test(-1);
   }
   set_simd_target("");
 }
