@@ -729,7 +729,12 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
       // A record that does not shade as a batch writes (or blends) its
       // colour at once: the pixels owned so far are shaded first.
       if (ts.deferred_n != 0 && (mat.alpha_mask || mat.transparent || mat.base_color)) resolve();
-      const PixelEdge e[3] = {pixel_edge(t, 0), pixel_edge(t, 1), pixel_edge(t, 2)};
+      // The three pixel edges, made once they are needed: not for a record
+      // hierarchical Z hides (below), unless its samples are counted.
+      PixelEdge e[3];
+      auto make_edges = [&] {
+        for (int k = 0; k < 3; ++k) e[k] = pixel_edge(t, k);
+      };
 
       // Blocks of the tile that the bounding box touches.
       const SampleBox box = box_of(t);
@@ -745,6 +750,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
       const int px_lo = std::max<int>(box.min_x, tx0), px_hi = std::min<int>(box.max_x, tx0 + tw - 1);
       const int py_lo = std::max<int>(box.min_y, ty0), py_hi = std::min<int>(box.max_y, ty0 + th - 1);
       if ((px_hi - px_lo + 1) * (py_hi - py_lo + 1) <= kTinyPixels) {
+        make_edges();
         raster_tiny(ch, t, e, px_lo, py_lo, px_hi, py_hi);
         continue;
       }
@@ -755,8 +761,10 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
       // rectangle at once when no edge crosses it).
       auto count_hidden = [&] {
         ++counters.hiz_tiles;
-        if (count_hidden_fragments)
+        if (count_hidden_fragments) {
+          make_edges();
           counters.fragments += count_covered(edge_fns(e), px_lo, py_lo, px_hi - px_lo + 1, py_hi - py_lo + 1);
+        }
       };
       // The record's depth range over its pixels in the tile, for
       // hierarchical Z: once per record (per block it cost about as much as
@@ -782,6 +790,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
           // pixel, without the call.
           bool tile_inside = count_hidden_fragments && box.min_x <= tx0 && box.max_x >= tx0 + tw - 1 &&
                              box.min_y <= ty0 && box.max_y >= ty0 + th - 1;
+          if (tile_inside) make_edges();
           for (int k = 0; k < 3 && tile_inside; ++k) {
             const PixelEdge& pe = e[k];
             tile_inside &= edge_min(pe.e00 + pe.a * tx0 + pe.b * ty0, pe.a, pe.b, tw - 1, th - 1) >= 0;
@@ -811,6 +820,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
           continue;
         }
       }
+      make_edges();
 
       // Batch shading: the built-in shaders of untextured materials, or no
       // colour at all; textures, alpha cutoff and PBR go sample by sample.
