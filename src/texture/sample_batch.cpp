@@ -229,10 +229,35 @@ HWY_INLINE V4 Transpose(DF d, const VF q[4]) {
           hn::BitCast(d, hn::InterleaveUpper(dd, pairs(hi01), pairs(hi23)))};
 }
 
+// The lanes of idx4 into idx, for the loads of their texels. On AVX-512
+// by 64-bit extracts into general registers rather than a vector store
+// and 16 reloads: 6-8% off a sample on an Intel core. (On AVX2 the
+// extracts, on the shuffle port with the transposes, were slower.)
+HWY_INLINE void LaneIndices(VI idx4, int32_t* idx) {
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
+  constexpr size_t kLanes = hn::MaxLanes(DI());
+  static_assert(kLanes == 16);
+  __m128i q[kLanes / 4];
+  q[0] = _mm512_castsi512_si128(idx4.raw);
+  q[1] = _mm512_extracti32x4_epi32(idx4.raw, 1);
+  q[2] = _mm512_extracti32x4_epi32(idx4.raw, 2);
+  q[3] = _mm512_extracti32x4_epi32(idx4.raw, 3);
+  for (size_t j = 0; j < kLanes / 4; ++j) {
+    const uint64_t lo = uint64_t(_mm_cvtsi128_si64(q[j])), hi = uint64_t(_mm_extract_epi64(q[j], 1));
+    idx[4 * j] = int32_t(uint32_t(lo));
+    idx[4 * j + 1] = int32_t(uint32_t(lo >> 32));
+    idx[4 * j + 2] = int32_t(uint32_t(hi));
+    idx[4 * j + 3] = int32_t(uint32_t(hi >> 32));
+  }
+#else
+  hn::Store(idx4, DI(), idx);
+#endif
+}
+
 HWY_INLINE V4 Fetch(DF d, const float* texels, VI idx4) {
   constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
   HWY_ALIGN int32_t idx[kMaxLanes];
-  hn::Store(idx4, DI(), idx);
+  LaneIndices(idx4, idx);
   const VF q[4] = {TexelBlocks(d, texels, idx, 0), TexelBlocks(d, texels, idx, 1),
                    TexelBlocks(d, texels, idx, 2), TexelBlocks(d, texels, idx, 3)};
   return Transpose(d, q);
@@ -245,7 +270,7 @@ HWY_INLINE V4 Fetch(DF d, const float* texels, VI idx4) {
 HWY_INLINE void FetchPair(DF d, const float* texels, VI idx4, V4& left, V4& right) {
   constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
   HWY_ALIGN int32_t idx[kMaxLanes];
-  hn::Store(idx4, DI(), idx);
+  LaneIndices(idx4, idx);
   VF l[4], r[4];
   for (size_t k = 0; k < 4; ++k) {
     if constexpr (hn::MaxLanes(d) == 16) {
