@@ -27,6 +27,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <bit>
 #include <cstdint>
 
 #include "texture/sampling.h"
@@ -54,6 +55,9 @@ struct BatchTexture {
   Wrap wrap_v = Wrap::kRepeat;
   TextureFilter filter = TextureFilter::kTrilinear;
   int32_t max_n = 1;  // clamp(max_anisotropy, 1, kMaxAnisotropy)
+  // log2(width[0]) when it is a power of two (the texel rows' offsets are
+  // then shifts), else -1.
+  int32_t width_log2 = -1;
 };
 
 struct TextureAccess {
@@ -70,6 +74,8 @@ struct TextureAccess {
     out.wrap_v = s.wrap_v;
     out.filter = s.filter;
     out.max_n = std::clamp(s.max_anisotropy, 1, kMaxAnisotropy);
+    const int32_t w0 = out.width[0];
+    out.width_log2 = w0 > 0 && (w0 & (w0 - 1)) == 0 ? std::countr_zero(uint32_t(w0)) : -1;
   }
 };
 
@@ -307,10 +313,18 @@ HWY_INLINE V4 Select(MF m, V4 x, V4 y) {
           hn::IfThenElse(m, x.a, y.a)};
 }
 
-// One level per lane (width w, height h, first float off4).
+// One level per lane (width w, height h, first float off4; log2 w where
+// BatchTexture::width_log2 says the widths are powers of two).
 struct LevelV {
-  VI w, h, off4;
+  VI w, h, off4, w_log2;
 };
+
+// Row j's first texel of the level: j * w, by a shift where w is a power
+// of two (an int32 vector product has ten cycles of latency, on the chain
+// from the coordinates to the loads).
+HWY_INLINE VI RowStart(const BatchTexture& t, const LevelV& l, VI j) {
+  return t.width_log2 >= 0 ? hn::Shl(j, l.w_log2) : hn::Mul(j, l.w);
+}
 
 // The OpenGL sizes max(1, floor(size / 2)) per level are max(1, size0 >> level).
 // The first floats come from a table lookup in a vector of them where the
@@ -320,12 +334,14 @@ HWY_INLINE LevelV LevelOf(DI di, const BatchTexture& t, VI level) {
   const VI off4 = t.levels <= int32_t(hn::Lanes(di))
                       ? hn::TableLookupLanes(hn::LoadU(di, t.offset4), hn::IndicesFromVec(di, level))
                       : hn::GatherIndex(di, t.offset4, level);
+  // (Past the last power-of-two level the width stays 1: log2 0.)
   return {hn::Max(hn::Set(di, t.width[0]) >> level, one), hn::Max(hn::Set(di, t.height[0]) >> level, one),
-          off4};
+          off4, hn::Max(hn::Sub(hn::Set(di, t.width_log2), level), hn::Zero(di))};
 }
 
 HWY_INLINE LevelV Level0(DI di, const BatchTexture& t) {
-  return {hn::Set(di, t.width[0]), hn::Set(di, t.height[0]), hn::Set(di, t.offset4[0])};
+  return {hn::Set(di, t.width[0]), hn::Set(di, t.height[0]), hn::Set(di, t.offset4[0]),
+          hn::Set(di, t.width_log2)};
 }
 
 // texture.cpp's nearest_tap.
@@ -338,7 +354,7 @@ HWY_INLINE VI NearestTap(DF d, VF u, VI size, Wrap mode) {
 HWY_INLINE V4 Nearest(DF d, const BatchTexture& t, const LevelV& l, VF u, VF v) {
   const VI i = NearestTap(d, u, l.w, t.wrap_u);
   const VI j = NearestTap(d, v, l.h, t.wrap_v);
-  return Fetch(d, t.texels, hn::Add(l.off4, hn::ShiftLeft<2>(hn::Add(hn::Mul(j, l.w), i))));
+  return Fetch(d, t.texels, hn::Add(l.off4, hn::ShiftLeft<2>(hn::Add(RowStart(t, l, j), i))));
 }
 
 // texture.cpp's linear_taps, for r = ReduceCoord(u) (which does not
@@ -361,8 +377,8 @@ HWY_INLINE TapsV LinearTaps(DF d, VF r, VI size, Wrap mode) {
 HWY_INLINE V4 Bilinear(DF d, const BatchTexture& t, const LevelV& l, VF ru, VF rv) {
   const TapsV tu = LinearTaps(d, ru, l.w, t.wrap_u);
   const TapsV tv = LinearTaps(d, rv, l.h, t.wrap_v);
-  const VI row0 = hn::Add(l.off4, hn::ShiftLeft<2>(hn::Mul(tv.i0, l.w)));
-  const VI row1 = hn::Add(l.off4, hn::ShiftLeft<2>(hn::Mul(tv.i1, l.w)));
+  const VI row0 = hn::Add(l.off4, hn::ShiftLeft<2>(RowStart(t, l, tv.i0)));
+  const VI row1 = hn::Add(l.off4, hn::ShiftLeft<2>(RowStart(t, l, tv.i1)));
   const VI c0 = hn::ShiftLeft<2>(tu.i0);
   const VI c1 = hn::ShiftLeft<2>(tu.i1);
   const VF one = hn::Set(d, 1.0f);
@@ -417,6 +433,13 @@ HWY_INLINE V4 TrilinearSample(DF d, const BatchTexture& t, VF u, VF v, VF dudx, 
   const VF major2 = hn::IfThenElse(x_major, px2, py2);
   const VF minor2 = hn::IfThenElse(x_major, py2, px2);
   const MF minified = hn::Gt(major2, hn::Set(d, 1.0f));   // rho > 1; false for NaN
+  // No lane minified (a magnified surface, most of a view's near ground):
+  // lambda is 0 in every lane, N is 1, and Trilinear reads level 0 alone
+  // (f = 0, no blend). That is its bilinear of level 0, without the
+  // logarithm and the level lookups, which were the first half of the
+  // vector's chain of dependent operations.
+  if (hn::AllFalse(d, minified))
+    return Bilinear(d, t, Level0(di, t), ReduceCoord(d, u, t.wrap_u), ReduceCoord(d, v, t.wrap_v));
   const MF finite = hn::Le(major2, hn::Set(d, 3.0e38f));  // false for inf, NaN
   const MF lod_lanes = hn::And(minified, finite);         // lambda from the log
   const VF top = hn::Set(d, float(t.levels - 1));
