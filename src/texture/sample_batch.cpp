@@ -419,6 +419,36 @@ HWY_INLINE V4 Trilinear(DF d, const BatchTexture& t, VF u, VF v, VF lambda) {
   return Select(blend, Mix(fine, hn::Sub(hn::Set(d, 1.0f), f), coarse, f), fine);
 }
 
+// TrilinearSample's lambda without anisotropy (max_n 1, N 1 in every
+// lane: the quotient is major2 itself), the same operations in the same
+// order.
+HWY_INLINE VF IsotropicLambda(DF d, const BatchTexture& t, VF dudx, VF dvdx, VF dudy, VF dvdy) {
+  const VF w0 = hn::Set(d, float(t.width[0]));
+  const VF h0 = hn::Set(d, float(t.height[0]));
+  const VF xx = hn::Mul(dudx, w0), xy = hn::Mul(dvdx, h0);
+  const VF yx = hn::Mul(dudy, w0), yy = hn::Mul(dvdy, h0);
+  const VF px2 = hn::Add(hn::Mul(xx, xx), hn::Mul(xy, xy));
+  const VF py2 = hn::Add(hn::Mul(yx, yx), hn::Mul(yy, yy));
+  const VF major2 = hn::IfThenElse(hn::Not(hn::Gt(py2, px2)), px2, py2);
+  const MF minified = hn::Gt(major2, hn::Set(d, 1.0f));
+  if (hn::AllFalse(d, minified)) return hn::Zero(d);  // magnified: no logarithm
+  const MF finite = hn::Le(major2, hn::Set(d, 3.0e38f));
+  const VF top = hn::Set(d, float(t.levels - 1));
+  const VF l = hn::Mul(hn::Set(d, 0.5f), Log2Fixed(d, major2));
+  const VF clamped =
+      hn::IfThenElse(hn::Gt(l, hn::Zero(d)), hn::IfThenElse(hn::Gt(l, top), top, l), hn::Zero(d));
+  return hn::IfThenElseZero(minified, hn::IfThenElse(finite, clamped, top));
+}
+
+// Trilinear at a lambda from IsotropicLambda: where it is 0 in every lane
+// (a magnified surface), level 0's bilinear alone, which is what Trilinear
+// gives there (level 0, f = 0, no blend), without its level lookups.
+HWY_INLINE V4 TrilinearAt(DF d, const BatchTexture& t, VF u, VF v, VF lambda) {
+  if (hn::AllTrue(d, hn::Eq(lambda, hn::Zero(d))))
+    return Bilinear(d, t, Level0(DI(), t), ReduceCoord(d, u, t.wrap_u), ReduceCoord(d, v, t.wrap_v));
+  return Trilinear(d, t, u, v, lambda);
+}
+
 // detail::select_lod, lane by lane, then the probes of Texture::sample.
 HWY_INLINE V4 TrilinearSample(DF d, const BatchTexture& t, VF u, VF v, VF dudx, VF dvdx, VF dudy,
                               VF dvdy) {
@@ -539,6 +569,33 @@ HWY_INLINE void SampleAll(const BatchTexture& t, const BatchPointers& p, size_t 
   const DF d;
   const size_t lanes = hn::Lanes(d);
   size_t i = 0;
+  if (t.filter == TextureFilter::kTrilinear && t.max_n == 1) {
+    // In two passes over up to kChunk points: the levels of detail of all,
+    // then the samples. In one pass each vector was one long chain of
+    // dependent operations, its logarithm (a division and a polynomial)
+    // first, and the next vector could not start before much of it was
+    // done; the first pass's vectors do not depend on each other.
+    constexpr size_t kChunk = 64;
+    HWY_ALIGN float lambda[kChunk];
+    while (i + lanes <= n) {
+      const size_t count = std::min(kChunk, (n - i) / lanes * lanes);
+      for (size_t k = 0; k < count; k += lanes) {
+        const size_t at = i + k;
+        hn::Store(IsotropicLambda(d, t, hn::LoadU(d, p.dudx + at), hn::LoadU(d, p.dvdx + at),
+                                  hn::LoadU(d, p.dudy + at), hn::LoadU(d, p.dvdy + at)),
+                  d, lambda + k);
+      }
+      for (size_t k = 0; k < count; k += lanes) {
+        const size_t at = i + k;
+        const V4 c = TrilinearAt(d, t, hn::LoadU(d, p.u + at), hn::LoadU(d, p.v + at), hn::Load(d, lambda + k));
+        hn::StoreU(c.r, d, p.r + at);
+        hn::StoreU(c.g, d, p.g + at);
+        hn::StoreU(c.b, d, p.b + at);
+        if constexpr (kAlpha) hn::StoreU(c.a, d, p.a + at);
+      }
+      i += count;
+    }
+  }
   for (; i + lanes <= n; i += lanes) SampleVector<kAlpha>(d, t, p, i);
   if (i == n) return;
 #if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
