@@ -126,6 +126,9 @@ inline float interpolate_varyings(const FrameContext& fc, const SetupTriangle& t
   if (t.constant_color && (fc.varying_mask & (1u << kVarColor))) {
     for (int k = kVarColor; k < kVarColor + 4; ++k) var[k] = t.var[k].v0;
   }
+  if (t.constant_normal && (fc.varying_mask & (1u << kVarNormal))) {
+    for (int k = kVarNormal; k < kVarNormal + 3; ++k) var[k] = t.var[k].v0;
+  }
   return w;
 }
 
@@ -255,7 +258,10 @@ inline void fragment_aovs(const FrameContext& fc, const SetupTriangle& t, int x,
     fb.bary[2 * p + 1] = var(kVarB2);
   }
   if (!fb.normal.empty()) {
-    const glm::vec3 n = safe_normalize(glm::vec3(var(kVarNormal), var(kVarNormal + 1), var(kVarNormal + 2)));
+    const glm::vec3 n = t.constant_normal
+                            ? safe_normalize(glm::vec3(t.var[kVarNormal].v0, t.var[kVarNormal + 1].v0,
+                                                       t.var[kVarNormal + 2].v0))
+                            : safe_normalize(glm::vec3(var(kVarNormal), var(kVarNormal + 1), var(kVarNormal + 2)));
     fb.normal[3 * p] = n.x;
     fb.normal[3 * p + 1] = n.y;
     fb.normal[3 * p + 2] = n.z;

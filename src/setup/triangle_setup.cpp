@@ -162,6 +162,18 @@ void setup_planes(const SnappedVertex s_in[3], const ClipVertex* const v_in[3], 
       varyings &= ~kColorSlots;
     }
   }
+  constexpr uint32_t kNormalSlots = 0x7u << kVarNormal;
+  out.constant_normal = false;
+  if ((varyings & kNormalSlots) == kNormalSlots) {
+    bool same = true;
+    for (int k = kVarNormal; k < kVarNormal + 3; ++k)
+      same &= v[0]->var[k] == v[1]->var[k] && v[0]->var[k] == v[2]->var[k];
+    if (same) {
+      out.constant_normal = true;
+      for (int k = kVarNormal; k < kVarNormal + 3; ++k) out.var[k] = Plane{v[0]->var[k], 0.0f, 0.0f};
+      varyings &= ~kNormalSlots;
+    }
+  }
   for (uint32_t mask = varyings; mask; mask &= mask - 1) {
     const int k = __builtin_ctz(mask);
     float q[3];

@@ -65,6 +65,11 @@ struct SetupTriangle : TriangleGeometry {
   // reads c as it is, without the perspective divide, so a constant colour
   // stays exactly constant (and costs no interpolation).
   bool constant_color = false;
+  // Likewise the three normal varyings (a flat face's corners share their
+  // normal, as a whole floor's or a CAD model's faces do): planes (n, 0,
+  // 0), read as they are on every path, so that the shading normal is
+  // exactly the face's and is normalised once a batch, not per sample.
+  bool constant_normal = false;
   // Last: a frame sets up only the slots it needs, and the fields above
   // fill the first two cache lines, all that visibility rendering writes.
   Plane var[kNumVaryings];  // varying / w (perspective) or varying (affine)

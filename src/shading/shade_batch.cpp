@@ -70,6 +70,9 @@ struct BatchContext {
   glm::vec3 eye;
   glm::vec3 half_inf;  // eye at infinity: H = safe_normalize(L + L), the same for all
   float normal_sign;   // -0.0f on back faces (n = -n flips the sign bit), else +0.0f
+  // SetupTriangle::constant_normal: the normal safe_normalize'd once (the
+  // back-face flip not applied).
+  glm::vec3 unit_normal;
   const SrgbTables* srgb;
   bool srgb_gather;  // the one-gather table by a gather always (srgb_gathers)
 };
@@ -250,8 +253,14 @@ HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy, const Tex& 
     }
   };
 
+  // The unit normal: once a batch for a constant one (safe_normalize's
+  // operations, in scalar), else per lane.
+  const auto unit_normal = [&] {
+    return t.constant_normal ? Broadcast(d, c.unit_normal)
+                             : SafeNormalize(d, V3{var(kVarNormal), var(kVarNormal + 1), var(kVarNormal + 2)});
+  };
   if constexpr (kKind == BatchKind::kNormal) {
-    const V3 nrm = SafeNormalize(d, V3{var(kVarNormal), var(kVarNormal + 1), var(kVarNormal + 2)});
+    const V3 nrm = unit_normal();
     const VF half = hn::Set(d, 0.5f);
     return Pack(EncodeUnorm(d, hn::Add(hn::Mul(nrm.x, half), half)),
                 EncodeUnorm(d, hn::Add(hn::Mul(nrm.y, half), half)),
@@ -264,7 +273,7 @@ HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy, const Tex& 
       rgb = {hn::Mul(rgb.x, tex.r), hn::Mul(rgb.y, tex.g), hn::Mul(rgb.z, tex.b)};
     }
     if constexpr (kKind == BatchKind::kBlinn || kKind == BatchKind::kPhong) {
-      V3 nrm = SafeNormalize(d, V3{var(kVarNormal), var(kVarNormal + 1), var(kVarNormal + 2)});
+      V3 nrm = unit_normal();
       const VF sign = hn::Set(d, c.normal_sign);  // back faces: n = -n
       nrm = {hn::Xor(nrm.x, sign), hn::Xor(nrm.y, sign), hn::Xor(nrm.z, sign)};
       const V3 l = Broadcast(d, c.light_dir);
@@ -644,6 +653,9 @@ BatchContext make_context(const SetupTriangle& t, const Lighting& lighting) {
   c.half_inf = lighting.eye_at_infinity ? safe_normalize(lighting.light_dir + lighting.light_dir)
                                         : glm::vec3(0.0f);
   c.normal_sign = t.back_facing ? -0.0f : 0.0f;
+  c.unit_normal = t.constant_normal ? safe_normalize(glm::vec3(t.var[kVarNormal].v0, t.var[kVarNormal + 1].v0,
+                                                                t.var[kVarNormal + 2].v0))
+                                    : glm::vec3(0.0f);
   c.srgb = &srgb_tables();
   c.srgb_gather = srgb_gathers();
   return c;
