@@ -150,30 +150,20 @@ void setup_planes(const SnappedVertex s_in[3], const ClipVertex* const v_in[3], 
   out.inv_w = make_plane(r, dx1, dy1, dx2, dy2, inv_det);
   const bool perspective = params.interpolation == Interpolation::kPerspective;
   uint32_t varyings = params.varying_mask & ((1u << kNumVaryings) - 1);
-  constexpr uint32_t kColorSlots = 0xFu << kVarColor;
-  out.constant_color = false;
-  if ((varyings & kColorSlots) == kColorSlots) {
-    bool same = true;
-    for (int k = kVarColor; k < kVarColor + 4; ++k)
-      same &= v[0]->var[k] == v[1]->var[k] && v[0]->var[k] == v[2]->var[k];
-    if (same) {
-      out.constant_color = true;
-      for (int k = kVarColor; k < kVarColor + 4; ++k) out.var[k] = Plane{v[0]->var[k], 0.0f, 0.0f};
-      varyings &= ~kColorSlots;
-    }
-  }
-  constexpr uint32_t kNormalSlots = 0x7u << kVarNormal;
-  out.constant_normal = false;
-  if ((varyings & kNormalSlots) == kNormalSlots) {
-    bool same = true;
-    for (int k = kVarNormal; k < kVarNormal + 3; ++k)
-      same &= v[0]->var[k] == v[1]->var[k] && v[0]->var[k] == v[2]->var[k];
-    if (same) {
-      out.constant_normal = true;
-      for (int k = kVarNormal; k < kVarNormal + 3; ++k) out.var[k] = Plane{v[0]->var[k], 0.0f, 0.0f};
-      varyings &= ~kNormalSlots;
-    }
-  }
+  // Slots first .. first + count - 1, all needed and equal at the three
+  // corners: planes (c, 0, 0), read as they are (constant_color,
+  // constant_normal), and taken out of the interpolated ones.
+  auto constant = [&](int first, int count) {
+    const uint32_t slots = ((1u << count) - 1) << first;
+    if ((varyings & slots) != slots) return false;
+    for (int k = first; k < first + count; ++k)
+      if (!(v[0]->var[k] == v[1]->var[k] && v[0]->var[k] == v[2]->var[k])) return false;
+    for (int k = first; k < first + count; ++k) out.var[k] = Plane{v[0]->var[k], 0.0f, 0.0f};
+    varyings &= ~slots;
+    return true;
+  };
+  out.constant_color = constant(kVarColor, 4);
+  out.constant_normal = constant(kVarNormal, 3);
   for (uint32_t mask = varyings; mask; mask &= mask - 1) {
     const int k = __builtin_ctz(mask);
     float q[3];

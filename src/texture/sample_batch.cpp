@@ -419,25 +419,49 @@ HWY_INLINE V4 Trilinear(DF d, const BatchTexture& t, VF u, VF v, VF lambda) {
   return Select(blend, Mix(fine, hn::Sub(hn::Set(d, 1.0f), f), coarse, f), fine);
 }
 
-// TrilinearSample's lambda without anisotropy (max_n 1, N 1 in every
-// lane: the quotient is major2 itself), the same operations in the same
-// order.
-HWY_INLINE VF IsotropicLambda(DF d, const BatchTexture& t, VF dudx, VF dvdx, VF dudy, VF dvdy) {
+// detail::select_lod's footprint: the squared lengths of the two
+// derivative vectors in texels of level 0, the longer one (major2; x on
+// ties and NaN) and the other.
+struct FootprintV {
+  VF major2, minor2;
+  MF x_major;
+  MF minified;  // rho > 1; false for NaN
+  MF finite;    // major2 not inf or NaN
+};
+
+HWY_INLINE FootprintV FootprintOf(DF d, const BatchTexture& t, VF dudx, VF dvdx, VF dudy, VF dvdy) {
   const VF w0 = hn::Set(d, float(t.width[0]));
   const VF h0 = hn::Set(d, float(t.height[0]));
   const VF xx = hn::Mul(dudx, w0), xy = hn::Mul(dvdx, h0);
   const VF yx = hn::Mul(dudy, w0), yy = hn::Mul(dvdy, h0);
   const VF px2 = hn::Add(hn::Mul(xx, xx), hn::Mul(xy, xy));
   const VF py2 = hn::Add(hn::Mul(yx, yx), hn::Mul(yy, yy));
-  const VF major2 = hn::IfThenElse(hn::Not(hn::Gt(py2, px2)), px2, py2);
-  const MF minified = hn::Gt(major2, hn::Set(d, 1.0f));
-  if (hn::AllFalse(d, minified)) return hn::Zero(d);  // magnified: no logarithm
-  const MF finite = hn::Le(major2, hn::Set(d, 3.0e38f));
+  FootprintV f;
+  f.x_major = hn::Not(hn::Gt(py2, px2));
+  f.major2 = hn::IfThenElse(f.x_major, px2, py2);
+  f.minor2 = hn::IfThenElse(f.x_major, py2, px2);
+  f.minified = hn::Gt(f.major2, hn::Set(d, 1.0f));
+  f.finite = hn::Le(f.major2, hn::Set(d, 3.0e38f));
+  return f;
+}
+
+// lambda from ratio = major2 / (N * N): half its log2, clamp_lambda'd
+// (!(l > 0) -> 0, l > top -> top); 0 where not minified, top where the
+// footprint is not finite.
+HWY_INLINE VF LambdaOf(DF d, const BatchTexture& t, const FootprintV& f, VF ratio) {
   const VF top = hn::Set(d, float(t.levels - 1));
-  const VF l = hn::Mul(hn::Set(d, 0.5f), Log2Fixed(d, major2));
+  const VF l = hn::Mul(hn::Set(d, 0.5f), Log2Fixed(d, ratio));
   const VF clamped =
       hn::IfThenElse(hn::Gt(l, hn::Zero(d)), hn::IfThenElse(hn::Gt(l, top), top, l), hn::Zero(d));
-  return hn::IfThenElseZero(minified, hn::IfThenElse(finite, clamped, top));
+  return hn::IfThenElseZero(f.minified, hn::IfThenElse(f.finite, clamped, top));
+}
+
+// TrilinearSample's lambda without anisotropy (max_n 1, N 1 in every
+// lane: the quotient is major2 itself).
+HWY_INLINE VF IsotropicLambda(DF d, const BatchTexture& t, VF dudx, VF dvdx, VF dudy, VF dvdy) {
+  const FootprintV f = FootprintOf(d, t, dudx, dvdx, dudy, dvdy);
+  if (hn::AllFalse(d, f.minified)) return hn::Zero(d);  // magnified: no logarithm
+  return LambdaOf(d, t, f, f.major2);
 }
 
 // Trilinear at a lambda from IsotropicLambda: where it is 0 in every lane
@@ -453,16 +477,9 @@ HWY_INLINE V4 TrilinearAt(DF d, const BatchTexture& t, VF u, VF v, VF lambda) {
 HWY_INLINE V4 TrilinearSample(DF d, const BatchTexture& t, VF u, VF v, VF dudx, VF dvdx, VF dudy,
                               VF dvdy) {
   const DI di;
-  const VF w0 = hn::Set(d, float(t.width[0]));
-  const VF h0 = hn::Set(d, float(t.height[0]));
-  const VF xx = hn::Mul(dudx, w0), xy = hn::Mul(dvdx, h0);
-  const VF yx = hn::Mul(dudy, w0), yy = hn::Mul(dvdy, h0);
-  const VF px2 = hn::Add(hn::Mul(xx, xx), hn::Mul(xy, xy));
-  const VF py2 = hn::Add(hn::Mul(yx, yx), hn::Mul(yy, yy));
-  const MF x_major = hn::Not(hn::Gt(py2, px2));  // ties and NaN: x
-  const VF major2 = hn::IfThenElse(x_major, px2, py2);
-  const VF minor2 = hn::IfThenElse(x_major, py2, px2);
-  const MF minified = hn::Gt(major2, hn::Set(d, 1.0f));   // rho > 1; false for NaN
+  const FootprintV fp = FootprintOf(d, t, dudx, dvdx, dudy, dvdy);
+  const VF major2 = fp.major2, minor2 = fp.minor2;
+  const MF x_major = fp.x_major, minified = fp.minified;
   // No lane minified (a magnified surface, most of a view's near ground):
   // lambda is 0 in every lane, N is 1, and Trilinear reads level 0 alone
   // (f = 0, no blend). That is its bilinear of level 0, without the
@@ -470,9 +487,7 @@ HWY_INLINE V4 TrilinearSample(DF d, const BatchTexture& t, VF u, VF v, VF dudx, 
   // vector's chain of dependent operations.
   if (hn::AllFalse(d, minified))
     return Bilinear(d, t, Level0(di, t), ReduceCoord(d, u, t.wrap_u), ReduceCoord(d, v, t.wrap_v));
-  const MF finite = hn::Le(major2, hn::Set(d, 3.0e38f));  // false for inf, NaN
-  const MF lod_lanes = hn::And(minified, finite);         // lambda from the log
-  const VF top = hn::Set(d, float(t.levels - 1));
+  const MF lod_lanes = hn::And(minified, fp.finite);  // lambda from the log
 
   VI n = hn::Set(di, 1);
   if (t.max_n > 1) {
@@ -490,11 +505,7 @@ HWY_INLINE V4 TrilinearSample(DF d, const BatchTexture& t, VF u, VF v, VF dudx, 
   // its bits do not matter).
   VF ratio = major2;
   if (t.max_n > 1) ratio = hn::Div(major2, hn::ConvertTo(d, hn::Mul(n, n)));
-  const VF l = hn::Mul(hn::Set(d, 0.5f), Log2Fixed(d, ratio));
-  // clamp_lambda: !(l > 0) -> 0, l > top -> top.
-  const VF clamped =
-      hn::IfThenElse(hn::Gt(l, hn::Zero(d)), hn::IfThenElse(hn::Gt(l, top), top, l), hn::Zero(d));
-  VF lambda = hn::IfThenElseZero(minified, hn::IfThenElse(finite, clamped, top));
+  VF lambda = LambdaOf(d, t, fp, ratio);
 
   const MI single = hn::Eq(n, hn::Set(di, 1));
   if (hn::AllTrue(di, single)) return Trilinear(d, t, u, v, lambda);
