@@ -21,13 +21,14 @@
 // offset_x/offset_y) and stores each row of a vector straight into the
 // framebuffer, whole when the mask covers it, else masked.
 #include "shading/shade_batch.h"
-#include "simd/cpu_traits.h"
 
 #include <algorithm>
 #include <atomic>
 #include <bit>
 #include <cstring>
 #include <type_traits>
+
+#include "simd/cpu_traits.h"
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "shading/shade_batch.cpp"

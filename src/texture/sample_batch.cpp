@@ -26,8 +26,8 @@
 #include "texture/sample_batch.h"
 
 #include <algorithm>
-#include <cstddef>
 #include <bit>
+#include <cstddef>
 #include <cstdint>
 
 #include "texture/sampling.h"
