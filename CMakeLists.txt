@@ -64,6 +64,7 @@ add_library(catmull
   src/texture/sample_batch.cpp
   src/simd/simd_targets.cpp
   src/simd/cpu_traits.cpp
+  src/simd/largest.cpp
   src/shading/shade_batch.cpp
 )
 add_library(catmull::catmull ALIAS catmull)

@@ -24,6 +24,7 @@
 #include "setup/triangle_setup.h"
 #include "shading/material.h"
 #include "shading/shading.h"
+#include "simd/largest.h"
 #include "threading/pool.h"
 
 namespace catmull {
@@ -66,15 +67,14 @@ namespace {
 Result<void> validate_scene(const Scene& scene, detail::ThreadPool* pool, int threads) {
   // The first mesh with an index out of range (meshes.size(): none), from
   // the largest index of each mesh's part of [begin, end) of all indices
-  // (a loop the compiler vectorizes: this runs every frame).
+  // (largest_u32, in SIMD: this runs every frame).
   auto first_bad_mesh = [&](size_t begin, size_t end) {
     size_t first = 0;  // mesh m's first index, counted over all meshes
     for (size_t m = 0; m < scene.meshes.size() && first < end; ++m) {
       const std::vector<uint32_t>& indices = scene.meshes[m].indices;
       const size_t lo = std::max(begin, first), hi = std::min(end, first + indices.size());
-      uint32_t largest = 0;
-      for (size_t i = lo; i < hi; ++i) largest = std::max(largest, indices[i - first]);
-      if (lo < hi && largest >= scene.meshes[m].positions.size()) return m;
+      if (lo < hi && detail::largest_u32(indices.data() + (lo - first), hi - lo) >= scene.meshes[m].positions.size())
+        return m;
       first += indices.size();
     }
     return scene.meshes.size();
