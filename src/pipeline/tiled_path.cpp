@@ -859,22 +859,12 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
           tb.tex_g = ts.g;
           tb.tex_b = ts.b;
           shade_batch(tb, ts.pt.dx, ts.pt.dy, list_n, ts.rgba);
-          // The colours to their blocks' pixels, a whole row in one copy.
+          // The colours back to their blocks' pixels.
           int n = 0;
           for (int k = 0; k < list_blocks; ++k) {
             const TileState::ListBlock& lb = ts.list_block[k];
-            for (uint64_t m = lb.pass; m;) {
-              const int p = std::countr_zero(m);
-              uint8_t* dst = color_at(lb.x0 + p % kBlockSize, lb.y0 + p / kBlockSize);
-              if (p % kBlockSize == 0 && ((m >> p) & 0xFFu) == 0xFFu) {
-                std::memcpy(dst, &ts.rgba[n], 4 * kBlockSize);
-                n += kBlockSize;
-                m &= ~(uint64_t{0xFF} << p);
-                continue;
-              }
-              std::memcpy(dst, &ts.rgba[n++], 4);
-              m &= m - 1;
-            }
+            n += kernels.expand_rows(&ts.rgba[n], lb.pass, reinterpret_cast<uint32_t*>(color_at(lb.x0, lb.y0)),
+                                     size_t(kTileSize));
           }
         }
         list_n = 0;

@@ -8,6 +8,7 @@
 #include <hwy/highway.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 
@@ -241,6 +242,37 @@ void BlockReciprocal(float pv0, float pdvdx, float pdvdy, int32_t pfx, int32_t p
   }
 }
 
+int BlockExpandRows(const uint32_t* src, uint64_t mask, uint32_t* out, size_t stride) {
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
+  // Two rows a vector, every vector (a mask of 0 loads and stores nothing).
+  int n = 0;
+  for (int v = 0; v < kBlockPixels; v += 16) {
+    const uint32_t bits = uint32_t(mask >> v) & 0xFFFFu;
+    const __m512i x = _mm512_maskz_expandloadu_epi32(__mmask16(bits), src + n);
+    n += __builtin_popcount(bits);
+    uint32_t* row = out + size_t(v / kBlockSize) * stride;
+    _mm256_mask_storeu_epi32(row, __mmask8(bits & 0xFFu), _mm512_castsi512_si256(x));
+    _mm256_mask_storeu_epi32(row + stride, __mmask8(bits >> 8), _mm512_extracti64x4_epi64(x, 1));
+  }
+  return n;
+#else
+  int n = 0;
+  for (uint64_t m = mask; m;) {
+    const int p = std::countr_zero(m);
+    uint32_t* dst = out + size_t(p / kBlockSize) * stride + size_t(p % kBlockSize);
+    if (p % kBlockSize == 0 && ((m >> p) & 0xFFu) == 0xFFu) {
+      std::memcpy(dst, src + n, sizeof(uint32_t) * kBlockSize);
+      n += kBlockSize;
+      m &= ~(uint64_t{0xFF} << p);
+      continue;
+    }
+    std::memcpy(dst, src + n++, sizeof(uint32_t));  // (out may be a byte image's storage)
+    m &= m - 1;
+  }
+  return n;
+#endif
+}
+
 void BlockFillRows(uint32_t* out, size_t stride, uint64_t mask, uint32_t value) {
   const hn::ScalableTag<uint32_t> d;
   const size_t n = hn::Lanes(d);
@@ -451,6 +483,7 @@ HWY_EXPORT(FillFloats);
 HWY_EXPORT(BlockFill);
 HWY_EXPORT(BlockMatch);
 HWY_EXPORT(BlockFillRows);
+HWY_EXPORT(BlockExpandRows);
 
 void fill_floats(float* dst, size_t n, float value) { HWY_DYNAMIC_DISPATCH(FillFloats)(dst, n, value); }
 
@@ -462,11 +495,16 @@ BlockKernels block_kernels() {
   const size_t i = chosen.GetIndex();
   return BlockKernels{HWY_DISPATCH_TABLE(BlockCoverage)[i], HWY_DISPATCH_TABLE(BlockDepthTest)[i],
                       HWY_DISPATCH_TABLE(BlockPoints)[i], HWY_DISPATCH_TABLE(BlockFill)[i],
-                      HWY_DISPATCH_TABLE(BlockMatch)[i], HWY_DISPATCH_TABLE(BlockFillRows)[i]};
+                      HWY_DISPATCH_TABLE(BlockMatch)[i], HWY_DISPATCH_TABLE(BlockFillRows)[i],
+                      HWY_DISPATCH_TABLE(BlockExpandRows)[i]};
 }
 
 void block_fill_rows(uint32_t* out, size_t stride, uint64_t mask, uint32_t value) {
   HWY_DYNAMIC_DISPATCH(BlockFillRows)(out, stride, mask, value);
+}
+
+int block_expand_rows(const uint32_t* src, uint64_t mask, uint32_t* out, size_t stride) {
+  return HWY_DYNAMIC_DISPATCH(BlockExpandRows)(src, mask, out, stride);
 }
 
 void block_fill(uint32_t* block, uint64_t mask, uint32_t value) {

@@ -99,8 +99,16 @@ uint64_t block_match(const uint32_t* block, uint32_t value);
 // tile's id AOV); the others keep theirs. No alignment needed.
 void block_fill_rows(uint32_t* out, size_t stride, uint64_t mask, uint32_t value);
 
+// The next popcount(mask) values of src, in order, to the pixels (column,
+// row) of `mask` of a block whose pixel (0, 0) is out[0] in a row-major
+// image (a shading list's colours back to the tile); the others keep
+// theirs. Returns popcount(mask). No alignment needed. (AVX-512's expand
+// loads and masked row stores; elsewhere pixel by pixel, a whole row in
+// one copy.)
+int block_expand_rows(const uint32_t* src, uint64_t mask, uint32_t* out, size_t stride);
+
 // The kernels a tile calls on every block (block_coverage, block_depth,
-// block_points, block_fill, block_match, block_fill_rows: the same
+// block_points, block_fill, block_match, block_fill_rows, block_expand_rows: the same
 // functions), looked up once for the chosen SIMD target: each
 // HWY_DYNAMIC_DISPATCH is a call into libhwy and an atomic load. Valid
 // until the target changes (set_simd_target).
@@ -112,6 +120,7 @@ struct BlockKernels {
   void (*fill)(uint32_t* block, uint64_t mask, uint32_t value);
   uint64_t (*match)(const uint32_t* block, uint32_t value);
   void (*fill_rows)(uint32_t* out, size_t stride, uint64_t mask, uint32_t value);
+  int (*expand_rows)(const uint32_t* src, uint64_t mask, uint32_t* out, size_t stride);
 };
 BlockKernels block_kernels();
 

@@ -174,6 +174,49 @@ TEST(BlockFillRows, WritesExactlyTheMaskedPixelsOnEveryTarget) {
   ASSERT_TRUE(set_simd_target(""));
 }
 
+// block_expand_rows puts the next popcount(mask) values, in order, at
+// exactly the mask's pixels of a block in a row-major image (a shading
+// list's colours back to the tile), reads no value past them, and returns
+// how many it took.
+TEST(BlockExpandRows, WritesTheValuesInOrderAtExactlyTheMaskedPixelsOnEveryTarget) {
+  std::mt19937 rng(20261222);
+  constexpr size_t kStride = 21;
+  for (const std::string& target : simd_targets()) {
+    ASSERT_TRUE(set_simd_target(target));
+    const BlockKernels k = block_kernels();
+    for (int i = 0; i < 500; ++i) {
+      const uint64_t r = (uint64_t(rng()) << 32) | rng();
+      uint64_t whole_rows = 0;
+      for (int row = 0; row < kBlockSize; ++row)
+        if (r >> row & 1) whole_rows |= uint64_t{0xFF} << (kBlockSize * row);
+      const uint64_t mask = i == 0   ? 0
+                            : i == 1 ? ~uint64_t{0}
+                            : i % 4 == 0 ? whole_rows
+                            : i % 4 == 1 ? (r & (r >> 9))
+                                         : r;
+      // The values to take, then others that must not be read into the image.
+      uint32_t src[kBlockPixels + 16];
+      for (uint32_t& x : src) x = uint32_t(rng());
+      const size_t first = size_t(i % 5);  // not on a vector boundary
+      uint32_t image[kStride * kBlockSize + 8], via_table[kStride * kBlockSize + 8];
+      for (size_t p = 0; p < std::size(image); ++p) image[p] = via_table[p] = uint32_t(rng());
+      uint32_t want[std::size(image)];
+      std::copy(std::begin(image), std::end(image), want);
+      const size_t at = 1 + size_t(i % 3);
+      int taken = 0;
+      for (int p = 0; p < kBlockPixels; ++p)
+        if (mask >> p & 1) want[at + size_t(p / kBlockSize) * kStride + size_t(p % kBlockSize)] = src[first + size_t(taken++)];
+      ASSERT_EQ(block_expand_rows(src + first, mask, image + at, kStride), taken) << target << " case " << i;
+      ASSERT_EQ(k.expand_rows(src + first, mask, via_table + at, kStride), taken) << target << " case " << i;
+      for (size_t p = 0; p < std::size(image); ++p) {
+        ASSERT_EQ(image[p], want[p]) << target << " case " << i << " entry " << p;
+        ASSERT_EQ(via_table[p], want[p]) << target << " case " << i << " entry " << p;
+      }
+    }
+  }
+  ASSERT_TRUE(set_simd_target(""));
+}
+
 // block_kernels() follows set_simd_target: each target its own entry
 // points, the same ones every time it is chosen, computing what the
 // dispatched wrappers compute.
