@@ -135,6 +135,16 @@ TEST(BlockFill, WritesExactlyTheMaskedEntriesOnEveryTarget) {
   ASSERT_TRUE(set_simd_target(""));
 }
 
+// Case i's mask for the row kernels' tests: empty, full, whole rows only
+// (those of a random byte), sparse, random.
+uint64_t row_test_mask(int i, std::mt19937& rng) {
+  const uint64_t r = (uint64_t(rng()) << 32) | rng();
+  uint64_t whole_rows = 0;
+  for (int row = 0; row < kBlockSize; ++row)
+    if (r >> row & 1) whole_rows |= uint64_t{0xFF} << (kBlockSize * row);
+  return i == 0 ? 0 : i == 1 ? ~uint64_t{0} : i % 4 == 0 ? whole_rows : i % 4 == 1 ? (r & (r >> 9)) : r;
+}
+
 // block_fill_rows writes the value at exactly the mask's pixels of a block
 // in a row-major image (the tile's id AOV), whole and partial rows, and
 // nothing around them.
@@ -145,16 +155,7 @@ TEST(BlockFillRows, WritesExactlyTheMaskedPixelsOnEveryTarget) {
     ASSERT_TRUE(set_simd_target(target));
     const BlockKernels k = block_kernels();
     for (int i = 0; i < 500; ++i) {
-      const uint64_t r = (uint64_t(rng()) << 32) | rng();
-      uint64_t whole_rows = 0;  // the rows of r's low 8 bits, each whole
-      for (int row = 0; row < kBlockSize; ++row)
-        if (r >> row & 1) whole_rows |= uint64_t{0xFF} << (kBlockSize * row);
-      // Empty, full, whole rows only, sparse, random.
-      const uint64_t mask = i == 0   ? 0
-                            : i == 1 ? ~uint64_t{0}
-                            : i % 4 == 0 ? whole_rows
-                            : i % 4 == 1 ? (r & (r >> 9))
-                                         : r;
+      const uint64_t mask = row_test_mask(i, rng);
       uint32_t image[kStride * kBlockSize + 8], via_table[kStride * kBlockSize + 8];
       for (size_t p = 0; p < std::size(image); ++p) image[p] = via_table[p] = uint32_t(rng());
       uint32_t want[std::size(image)];
@@ -185,15 +186,7 @@ TEST(BlockExpandRows, WritesTheValuesInOrderAtExactlyTheMaskedPixelsOnEveryTarge
     ASSERT_TRUE(set_simd_target(target));
     const BlockKernels k = block_kernels();
     for (int i = 0; i < 500; ++i) {
-      const uint64_t r = (uint64_t(rng()) << 32) | rng();
-      uint64_t whole_rows = 0;
-      for (int row = 0; row < kBlockSize; ++row)
-        if (r >> row & 1) whole_rows |= uint64_t{0xFF} << (kBlockSize * row);
-      const uint64_t mask = i == 0   ? 0
-                            : i == 1 ? ~uint64_t{0}
-                            : i % 4 == 0 ? whole_rows
-                            : i % 4 == 1 ? (r & (r >> 9))
-                                         : r;
+      const uint64_t mask = row_test_mask(i, rng);
       // The values to take, then others that must not be read into the image.
       uint32_t src[kBlockPixels + 16];
       for (uint32_t& x : src) x = uint32_t(rng());
