@@ -196,6 +196,9 @@ HWY_INLINE V4 Fetch(DF d, const float* texels, VI idx4) {
   return {hn::GatherIndex(d, texels, idx4), hn::GatherIndex(d, texels + 1, idx4),
           hn::GatherIndex(d, texels + 2, idx4), hn::GatherIndex(d, texels + 3, idx4)};
 }
+HWY_INLINE V4 FetchAt(DF d, const float* texels, const int32_t* idx) {
+  return Fetch(d, texels, hn::LoadU(DI(), idx));
+}
 #else
 // A texel is 4 packed floats, one 128-bit block: each is read with one
 // block load and the lanes are transposed to channels, instead of 4
@@ -260,23 +263,25 @@ HWY_INLINE void LaneIndices(VI idx4, int32_t* idx) {
 #endif
 }
 
+// The texels at idx[0 .. Lanes), each idx 4 * a texel index.
+HWY_INLINE V4 FetchAt(DF d, const float* texels, const int32_t* idx) {
+  const VF q[4] = {TexelBlocks(d, texels, idx, 0), TexelBlocks(d, texels, idx, 1),
+                   TexelBlocks(d, texels, idx, 2), TexelBlocks(d, texels, idx, 3)};
+  return Transpose(d, q);
+}
+
 HWY_INLINE V4 Fetch(DF d, const float* texels, VI idx4) {
   constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
   HWY_ALIGN int32_t idx[kMaxLanes];
   LaneIndices(idx4, idx);
-  const VF q[4] = {TexelBlocks(d, texels, idx, 0), TexelBlocks(d, texels, idx, 1),
-                   TexelBlocks(d, texels, idx, 2), TexelBlocks(d, texels, idx, 3)};
-  return Transpose(d, q);
+  return FetchAt(d, texels, idx);
 }
 
 // Fetch of the texels at idx4 (left) and of their right neighbours, 4
 // floats on (right): each lane's pair is one 256-bit load where the
 // target has them (half the loads and index reads of two Fetches), split
 // into the blocks Transpose wants.
-HWY_INLINE void FetchPair(DF d, const float* texels, VI idx4, V4& left, V4& right) {
-  constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
-  HWY_ALIGN int32_t idx[kMaxLanes];
-  LaneIndices(idx4, idx);
+HWY_INLINE void FetchPairAt(DF d, const float* texels, const int32_t* idx, V4& left, V4& right) {
   VF l[4], r[4];
   for (size_t k = 0; k < 4; ++k) {
     if constexpr (hn::MaxLanes(d) == 16) {
@@ -299,6 +304,13 @@ HWY_INLINE void FetchPair(DF d, const float* texels, VI idx4, V4& left, V4& righ
   }
   left = Transpose(d, l);
   right = Transpose(d, r);
+}
+
+HWY_INLINE void FetchPair(DF d, const float* texels, VI idx4, V4& left, V4& right) {
+  constexpr size_t kMaxLanes = HWY_MAX_BYTES / sizeof(float);
+  HWY_ALIGN int32_t idx[kMaxLanes];
+  LaneIndices(idx4, idx);
+  FetchPairAt(d, texels, idx, left, right);
 }
 #endif
 
@@ -473,6 +485,106 @@ HWY_INLINE V4 TrilinearAt(DF d, const BatchTexture& t, VF u, VF v, VF lambda) {
   return Trilinear(d, t, u, v, lambda);
 }
 
+// Isotropic trilinear in passes over a chunk of up to kPlanChunk points
+// (SampleAll): the levels of detail of all, then the texel indices and
+// weights of all (PlanTrilinear), then the reads and the filtering
+// (PlannedTrilinear). Done a vector at a time, each vector was one long
+// chain of dependent operations, from its coordinates through the indices
+// to the loads and the shuffles, and the next vector's could not start
+// before most of it was done; a pass's vectors do not depend on each
+// other, and the reads' pass has only short chains (index, texel load,
+// transpose, mix). The operations are those of Trilinear, so the bits
+// are.
+constexpr size_t kPlanChunk = 64;
+
+// One level's bilinear taps for a chunk's points (Bilinear's).
+struct LevelPlan {
+  HWY_ALIGN int32_t i00[kPlanChunk], i10[kPlanChunk];  // 4 * texel index: row 0's two columns
+  HWY_ALIGN int32_t i01[kPlanChunk], i11[kPlanChunk];  // row 1's
+  HWY_ALIGN float a[kPlanChunk], b[kPlanChunk];        // the column and row weights
+  bool pairs[kPlanChunk];  // per vector: every lane's second column the texel after its first
+};
+
+struct TrilinearPlan {
+  LevelPlan fine, coarse;
+  HWY_ALIGN float f[kPlanChunk];        // the coarse level's weight
+  HWY_ALIGN int32_t blend[kPlanChunk];  // -1 where the coarse level blends in, else 0
+  bool blends[kPlanChunk];              // per vector: some lane blends
+};
+
+HWY_INLINE void PlanBilinear(DF d, const BatchTexture& t, const LevelV& l, VF ru, VF rv, LevelPlan& p,
+                             size_t k, size_t vec) {
+  const DI di;
+  const TapsV tu = LinearTaps(d, ru, l.w, t.wrap_u);
+  const TapsV tv = LinearTaps(d, rv, l.h, t.wrap_v);
+  const VI row0 = hn::Add(l.off4, hn::ShiftLeft<2>(RowStart(t, l, tv.i0)));
+  const VI row1 = hn::Add(l.off4, hn::ShiftLeft<2>(RowStart(t, l, tv.i1)));
+  const VI c0 = hn::ShiftLeft<2>(tu.i0);
+  const VI c1 = hn::ShiftLeft<2>(tu.i1);
+  hn::Store(hn::Add(row0, c0), di, p.i00 + k);
+  hn::Store(hn::Add(row0, c1), di, p.i10 + k);
+  hn::Store(hn::Add(row1, c0), di, p.i01 + k);
+  hn::Store(hn::Add(row1, c1), di, p.i11 + k);
+  hn::Store(tu.a, d, p.a + k);
+  hn::Store(tv.a, d, p.b + k);
+  p.pairs[vec] = HWY_TARGET != HWY_SCALAR && hn::AllTrue(di, hn::Eq(c1, hn::Add(c0, hn::Set(di, 4))));
+}
+
+// Bilinear from a LevelPlan's vector at k.
+HWY_INLINE V4 PlannedBilinear(DF d, const float* texels, const LevelPlan& p, size_t k, size_t vec) {
+  const VF one = hn::Set(d, 1.0f);
+  const VF a = hn::Load(d, p.a + k), b = hn::Load(d, p.b + k);
+  const VF au = hn::Sub(one, a);
+#if HWY_TARGET != HWY_SCALAR
+  if (p.pairs[vec]) {
+    V4 t00, t10, t01, t11;
+    FetchPairAt(d, texels, p.i00 + k, t00, t10);
+    FetchPairAt(d, texels, p.i01 + k, t01, t11);
+    return Mix(Mix(t00, au, t10, a), hn::Sub(one, b), Mix(t01, au, t11, a), b);
+  }
+#else
+  (void)vec;
+#endif
+  const V4 top = Mix(FetchAt(d, texels, p.i00 + k), au, FetchAt(d, texels, p.i10 + k), a);
+  const V4 bottom = Mix(FetchAt(d, texels, p.i01 + k), au, FetchAt(d, texels, p.i11 + k), a);
+  return Mix(top, hn::Sub(one, b), bottom, b);
+}
+
+// TrilinearAt's taps and weights for the vector at k of a chunk.
+HWY_INLINE void PlanTrilinear(DF d, const BatchTexture& t, VF u, VF v, VF lambda, TrilinearPlan& p, size_t k,
+                              size_t vec) {
+  const DI di;
+  const VF ru = ReduceCoord(d, u, t.wrap_u);
+  const VF rv = ReduceCoord(d, v, t.wrap_v);
+  p.blends[vec] = false;
+  if (hn::AllTrue(d, hn::Eq(lambda, hn::Zero(d)))) {  // magnified: level 0 alone
+    PlanBilinear(d, t, Level0(di, t), ru, rv, p.fine, k, vec);
+    return;
+  }
+  const VF fd = FloorExact(d, lambda);
+  const VI level = hn::ConvertTo(di, fd);
+  const VF f = hn::Sub(lambda, fd);
+  PlanBilinear(d, t, LevelOf(di, t, level), ru, rv, p.fine, k, vec);
+  const VI next = hn::Add(level, hn::Set(di, 1));
+  const VI levels = hn::Set(di, t.levels);
+  const MI blend = hn::And(hn::RebindMask(di, hn::Ne(f, hn::Zero(d))), hn::Lt(next, levels));
+  if (hn::AllFalse(di, blend)) return;
+  p.blends[vec] = true;
+  const VI coarse_level = hn::Min(next, hn::Sub(levels, hn::Set(di, 1)));
+  PlanBilinear(d, t, LevelOf(di, t, coarse_level), ru, rv, p.coarse, k, vec);
+  hn::Store(f, d, p.f + k);
+  hn::Store(hn::VecFromMask(di, blend), di, p.blend + k);
+}
+
+HWY_INLINE V4 PlannedTrilinear(DF d, const float* texels, const TrilinearPlan& p, size_t k, size_t vec) {
+  const V4 fine = PlannedBilinear(d, texels, p.fine, k, vec);
+  if (!p.blends[vec]) return fine;
+  const V4 coarse = PlannedBilinear(d, texels, p.coarse, k, vec);
+  const VF f = hn::Load(d, p.f + k);
+  const MF blend = hn::RebindMask(d, hn::Ne(hn::Load(DI(), p.blend + k), hn::Zero(DI())));
+  return Select(blend, Mix(fine, hn::Sub(hn::Set(d, 1.0f), f), coarse, f), fine);
+}
+
 // detail::select_lod, lane by lane, then the probes of Texture::sample.
 HWY_INLINE V4 TrilinearSample(DF d, const BatchTexture& t, VF u, VF v, VF dudx, VF dvdx, VF dudy,
                               VF dvdy) {
@@ -581,28 +693,43 @@ HWY_INLINE void SampleAll(const BatchTexture& t, const BatchPointers& p, size_t 
   const size_t lanes = hn::Lanes(d);
   size_t i = 0;
   if (t.filter == TextureFilter::kTrilinear && t.max_n == 1) {
-    // In two passes over up to kChunk points: the levels of detail of all,
-    // then the samples. In one pass each vector was one long chain of
-    // dependent operations, its logarithm (a division and a polynomial)
-    // first, and the next vector could not start before much of it was
-    // done; the first pass's vectors do not depend on each other.
-    constexpr size_t kChunk = 64;
-    HWY_ALIGN float lambda[kChunk];
-    while (i + lanes <= n) {
-      const size_t count = std::min(kChunk, (n - i) / lanes * lanes);
+    // In three passes over up to kPlanChunk points (see kPlanChunk). With masked loads and stores the last, partial vector goes along
+    // (its other lanes load as 0: uv = 0 and zero derivatives, valid
+    // inputs whose results are dropped); else the tail below takes it.
+    constexpr bool kMasked = HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2;
+    const auto load = [&](const float* x, size_t rest) {
+      if constexpr (kMasked) {
+        if (rest < lanes) return hn::MaskedLoad(hn::FirstN(d, rest), d, x);
+      }
+      return hn::LoadU(d, x);
+    };
+    const auto store = [&](VF x, float* out, size_t rest) {
+      if constexpr (kMasked) {
+        if (rest < lanes) return hn::BlendedStore(x, hn::FirstN(d, rest), d, out);
+      }
+      hn::StoreU(x, d, out);
+    };
+    HWY_ALIGN float lambda[kPlanChunk];
+    TrilinearPlan plan;
+    while (kMasked ? i < n : i + lanes <= n) {
+      const size_t count = kMasked ? std::min(kPlanChunk, n - i) : std::min(kPlanChunk, (n - i) / lanes * lanes);
       for (size_t k = 0; k < count; k += lanes) {
-        const size_t at = i + k;
-        hn::Store(IsotropicLambda(d, t, hn::LoadU(d, p.dudx + at), hn::LoadU(d, p.dvdx + at),
-                                  hn::LoadU(d, p.dudy + at), hn::LoadU(d, p.dvdy + at)),
+        const size_t at = i + k, rest = count - k;
+        hn::Store(IsotropicLambda(d, t, load(p.dudx + at, rest), load(p.dvdx + at, rest), load(p.dudy + at, rest),
+                                  load(p.dvdy + at, rest)),
                   d, lambda + k);
       }
-      for (size_t k = 0; k < count; k += lanes) {
-        const size_t at = i + k;
-        const V4 c = TrilinearAt(d, t, hn::LoadU(d, p.u + at), hn::LoadU(d, p.v + at), hn::Load(d, lambda + k));
-        hn::StoreU(c.r, d, p.r + at);
-        hn::StoreU(c.g, d, p.g + at);
-        hn::StoreU(c.b, d, p.b + at);
-        if constexpr (kAlpha) hn::StoreU(c.a, d, p.a + at);
+      for (size_t k = 0, vec = 0; k < count; k += lanes, ++vec) {
+        const size_t at = i + k, rest = count - k;
+        PlanTrilinear(d, t, load(p.u + at, rest), load(p.v + at, rest), hn::Load(d, lambda + k), plan, k, vec);
+      }
+      for (size_t k = 0, vec = 0; k < count; k += lanes, ++vec) {
+        const size_t at = i + k, rest = count - k;
+        const V4 c = PlannedTrilinear(d, t.texels, plan, k, vec);
+        store(c.r, p.r + at, rest);
+        store(c.g, p.g + at, rest);
+        store(c.b, p.b + at, rest);
+        if constexpr (kAlpha) store(c.a, p.a + at, rest);
       }
       i += count;
     }
