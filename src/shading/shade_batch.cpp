@@ -7,8 +7,9 @@
 //
 // Bit-identical to the scalar path: every operation below is the IEEE
 // float operation the scalar code performs, in the same order (Plane::at,
-// 1 / (1/w), q * w, glm's dot as (x*x + y*y) + z*z, division by sqrt, the
-// squarings of blinn_phong and phong), with no fused multiply-add and no
+// 1 / (1/w), q * w, glm's dot as (x*x + y*y) + z*z, division by sqrt,
+// blinn_phong's shared reciprocal, the squarings of blinn_phong and
+// phong), with no fused multiply-add and no
 // approximate reciprocal or square root; comparisons keep the scalar NaN
 // behaviour (std::max(x, 0) returns x unless x < 0; clamps send NaN to 0).
 // The sRGB encode reproduces encode_srgb8's table lookup with gathers.
@@ -69,11 +70,17 @@ struct BatchContext {
   const SetupTriangle* tri;
   glm::vec3 light_dir;
   glm::vec3 eye;
-  glm::vec3 half_inf;  // eye at infinity: H = safe_normalize(L + L), the same for all
+  // Eye at infinity: blinn_phong's H and sqrt(b) (blinn_half(L, L)), the
+  // same for all.
+  glm::vec3 half_inf;
+  float sqrt_b_inf;
   float normal_sign;   // -0.0f on back faces (n = -n flips the sign bit), else +0.0f
   // SetupTriangle::constant_normal: the normal safe_normalize'd once (the
-  // back-face flip not applied).
+  // back-face flip not applied), and blinn_phong's per-normal values of it
+  // (flipped on back faces): n.l, sqrt(n.n) and whether 0 < n.n < inf.
   glm::vec3 unit_normal;
+  float n_dot_l, sqrt_a;
+  bool unit_a;
   const SrgbTables* srgb;
   bool srgb_gather;  // the one-gather table by a gather always (srgb_gathers)
 };
@@ -237,14 +244,62 @@ HWY_INLINE VI Pack(VI r, VI g, VI b) {
                 hn::Or(hn::ShiftLeft<16>(b), hn::Set(di, static_cast<int32_t>(0xFF000000u))));
 }
 
+// A lit kernel's first stage, which RunJob can run as a pass of its own
+// over many vectors: w = 1 / (1/w) and the view direction (a division,
+// then a square root and a division, each waiting on the one before).
+struct PreV {
+  VF w;
+  V3 v;   // Phong: the unit view direction; Blinn: blinn_phong's H
+  VF sb;  // Blinn: sqrt(b)
+};
+
+// Whether the kernel has that stage (the lit kinds with a finite eye).
+template <BatchKind kKind, bool kEyeAtInfinity>
+constexpr bool kHasViewDir = (kKind == BatchKind::kBlinn || kKind == BatchKind::kPhong) && !kEyeAtInfinity;
+
+template <BatchKind kKind, bool kPerspective, bool kEyeAtInfinity>
+HWY_INLINE PreV Prepare(DF d, const BatchContext& c, VF dx, VF dy) {
+  const SetupTriangle& t = *c.tri;
+  PreV pre{hn::Zero(d), V3{hn::Zero(d), hn::Zero(d), hn::Zero(d)}, hn::Set(d, 1.0f)};
+  if constexpr (kPerspective) pre.w = hn::Div(hn::Set(d, 1.0f), PlaneAt(d, t.inv_w, dx, dy));
+  if constexpr (kHasViewDir<kKind, kEyeAtInfinity>) {
+    const auto var = [&](int k) {
+      const VF q = PlaneAt(d, t.var[k], dx, dy);
+      if constexpr (kPerspective) {
+        return hn::Mul(q, pre.w);
+      } else {
+        return q;
+      }
+    };
+    const V3 p{var(kVarPosition), var(kVarPosition + 1), var(kVarPosition + 2)};
+    if constexpr (kKind == BatchKind::kPhong) {
+      pre.v = ViewDir(d, c, p);
+    } else {
+      // blinn_half(L, eye - p).
+      const V3 l = Broadcast(d, c.light_dir);
+      const V3 dv = {hn::Sub(hn::Set(d, c.eye.x), p.x), hn::Sub(hn::Set(d, c.eye.y), p.y),
+                     hn::Sub(hn::Set(d, c.eye.z), p.z)};
+      const VF len = hn::Sqrt(Dot(dv, dv));
+      const auto ok = hn::Gt(len, hn::Zero(d));
+      V3 h = {hn::IfThenElse(ok, hn::Add(hn::Mul(l.x, len), dv.x), l.x),
+              hn::IfThenElse(ok, hn::Add(hn::Mul(l.y, len), dv.y), l.y),
+              hn::IfThenElse(ok, hn::Add(hn::Mul(l.z, len), dv.z), l.z)};
+      const VF b = Dot(h, h);
+      const auto finite = hn::And(hn::Lt(hn::Zero(d), b), hn::Lt(b, hn::Inf(d)));
+      pre.v = {hn::IfThenElseZero(finite, h.x), hn::IfThenElseZero(finite, h.y), hn::IfThenElseZero(finite, h.z)};
+      pre.sb = hn::IfThenElse(finite, hn::Sqrt(b), hn::Set(d, 1.0f));
+    }
+  }
+  return pre;
+}
+
 // The colour of Lanes(d) fragments at offsets (dx, dy), their base colour
 // multiplied by `tex` when it is a TexV (glm's vec4 *=: one float multiply
-// per component; alpha does not reach the output).
+// per component; alpha does not reach the output); `pre` is Prepare's.
 template <BatchKind kKind, bool kPerspective, bool kEyeAtInfinity, class Tex>
-HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy, const Tex& tex) {
+HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy, const Tex& tex, const PreV& pre) {
   const SetupTriangle& t = *c.tri;
-  VF w = hn::Zero(d);
-  if constexpr (kPerspective) w = hn::Div(hn::Set(d, 1.0f), PlaneAt(d, t.inv_w, dx, dy));
+  const VF w = pre.w;
   const auto var = [&](int k) {
     const VF q = PlaneAt(d, t.var[k], dx, dy);
     if constexpr (kPerspective) {
@@ -254,8 +309,9 @@ HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy, const Tex& 
     }
   };
 
-  // The unit normal: once a batch for a constant one (safe_normalize's
-  // operations, in scalar), else per lane.
+  // The unit normal of Phong and kNormal: once a batch for a constant one
+  // (safe_normalize's operations, in scalar), else per lane. (Blinn reads
+  // the normal as it is: blinn_phong normalises inside.)
   const auto unit_normal = [&] {
     return t.constant_normal ? Broadcast(d, c.unit_normal)
                              : SafeNormalize(d, V3{var(kVarNormal), var(kVarNormal + 1), var(kVarNormal + 2)});
@@ -274,32 +330,53 @@ HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy, const Tex& 
       rgb = {hn::Mul(rgb.x, tex.r), hn::Mul(rgb.y, tex.g), hn::Mul(rgb.z, tex.b)};
     }
     if constexpr (kKind == BatchKind::kBlinn || kKind == BatchKind::kPhong) {
-      V3 nrm = unit_normal();
       const VF sign = hn::Set(d, c.normal_sign);  // back faces: n = -n
-      nrm = {hn::Xor(nrm.x, sign), hn::Xor(nrm.y, sign), hn::Xor(nrm.z, sign)};
       const V3 l = Broadcast(d, c.light_dir);
-      const VF ndotl = Dot(nrm, l);
-      const VF s = hn::Add(hn::Set(d, 0.1f), MaxZero(d, ndotl));
-      VF x;
+      VF ndotl, x;
       if constexpr (kKind == BatchKind::kBlinn) {
+        // blinn_phong (shading.cpp): the normal as interpolated, one
+        // division for the three normalisations.
         V3 h;
+        VF sb;
         if constexpr (kEyeAtInfinity) {
           h = Broadcast(d, c.half_inf);
+          sb = hn::Set(d, c.sqrt_b_inf);
         } else {
-          const V3 v =
-              ViewDir(d, c, V3{var(kVarPosition), var(kVarPosition + 1), var(kVarPosition + 2)});
-          h = SafeNormalize(d, Add3(l, v));
+          h = pre.v;
+          sb = pre.sb;
         }
-        x = MaxZero(d, Dot(nrm, h));
+        VF nl, nh, sa;
+        hn::Mask<DF> unit;
+        if (t.constant_normal) {
+          const V3 n = Broadcast(d, glm::vec3(t.var[kVarNormal].v0, t.var[kVarNormal + 1].v0, t.var[kVarNormal + 2].v0));
+          nl = hn::Set(d, c.n_dot_l);
+          nh = Dot(V3{hn::Xor(n.x, sign), hn::Xor(n.y, sign), hn::Xor(n.z, sign)}, h);
+          sa = hn::Set(d, c.sqrt_a);
+          unit = hn::FirstN(d, c.unit_a ? hn::Lanes(d) : 0);
+        } else {
+          V3 n = {var(kVarNormal), var(kVarNormal + 1), var(kVarNormal + 2)};
+          n = {hn::Xor(n.x, sign), hn::Xor(n.y, sign), hn::Xor(n.z, sign)};
+          const VF a = Dot(n, n);
+          unit = hn::And(hn::Lt(hn::Zero(d), a), hn::Lt(a, hn::Inf(d)));
+          nl = Dot(n, l);
+          nh = Dot(n, h);
+          sa = hn::Sqrt(a);
+        }
+        const VF r = hn::Div(hn::Set(d, 1.0f), hn::Mul(sa, sb));
+        ndotl = hn::IfThenElseZero(unit, hn::Mul(hn::Mul(nl, sb), r));
+        x = MaxZero(d, hn::IfThenElseZero(unit, hn::Mul(nh, r)));
         const VF x2 = hn::Mul(x, x), x4 = hn::Mul(x2, x2), x8 = hn::Mul(x4, x4),
                  x16 = hn::Mul(x8, x8);
         x = hn::Mul(x16, x16);
       } else {
+        V3 nrm = unit_normal();
+        nrm = {hn::Xor(nrm.x, sign), hn::Xor(nrm.y, sign), hn::Xor(nrm.z, sign)};
+        ndotl = Dot(nrm, l);
         V3 v;
         if constexpr (kEyeAtInfinity) {
           v = l;
         } else {
-          v = ViewDir(d, c, V3{var(kVarPosition), var(kVarPosition + 1), var(kVarPosition + 2)});
+          v = pre.v;
         }
         const VF two_ndotl = hn::Mul(hn::Set(d, 2.0f), ndotl);
         const V3 r = {hn::Sub(hn::Mul(two_ndotl, nrm.x), l.x),
@@ -309,6 +386,7 @@ HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy, const Tex& 
         const VF x2 = hn::Mul(x, x), x4 = hn::Mul(x2, x2);
         x = hn::Mul(x4, x4);
       }
+      const VF s = hn::Add(hn::Set(d, 0.1f), MaxZero(d, ndotl));
       const VF spec = hn::Mul(hn::Set(d, 0.3f), x);
       const auto lit = hn::Gt(ndotl, hn::Zero(d));
       rgb = {hn::Mul(rgb.x, s), hn::Mul(rgb.y, s), hn::Mul(rgb.z, s)};
@@ -325,10 +403,18 @@ HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy, const Tex& 
 // The shading of one vector, for the job loops below.
 template <BatchKind kKind, bool kPerspective, bool kEyeAtInfinity>
 struct Shader {
+  static constexpr bool kTwoPass = kHasViewDir<kKind, kEyeAtInfinity>;
   const BatchContext* c;
+  HWY_INLINE PreV prepare(DF d, VF dx, VF dy) const {
+    return Prepare<kKind, kPerspective, kEyeAtInfinity>(d, *c, dx, dy);
+  }
+  template <class Tex>
+  HWY_INLINE VI operator()(DF d, VF dx, VF dy, const Tex& tex, const PreV& pre) const {
+    return ShadeVector<kKind, kPerspective, kEyeAtInfinity>(d, *c, dx, dy, tex, pre);
+  }
   template <class Tex>
   HWY_INLINE VI operator()(DF d, VF dx, VF dy, const Tex& tex) const {
-    return ShadeVector<kKind, kPerspective, kEyeAtInfinity>(d, *c, dx, dy, tex);
+    return (*this)(d, dx, dy, tex, prepare(d, dx, dy));
   }
 };
 
@@ -347,6 +433,40 @@ HWY_INLINE void RunJob(const ListJob& job, const Shade& shade) {
   const size_t n = job.n;
   const size_t lanes = hn::Lanes(d);
   size_t i = 0;
+  if constexpr (Shade::kTwoPass) {
+    // In two passes over up to kChunk fragments: Prepare's stage of all
+    // (whose divisions and square root then overlap from one vector to the
+    // next), then the rest. In one pass each vector's chain through the
+    // divider (up to five divisions and square roots, each waiting on the
+    // one before) held back the next vector's. Same operations, same bits.
+    constexpr size_t kChunk = 64;
+    HWY_ALIGN float pw[kChunk], pvx[kChunk], pvy[kChunk], pvz[kChunk], psb[kChunk];
+    while (i + lanes <= n) {
+      const size_t count = std::min(kChunk, (n - i) / lanes * lanes);
+      for (size_t k = 0; k < count; k += lanes) {
+        const PreV pre = shade.prepare(d, hn::LoadU(d, dx + i + k), hn::LoadU(d, dy + i + k));
+        hn::Store(pre.w, d, pw + k);
+        hn::Store(pre.v.x, d, pvx + k);
+        hn::Store(pre.v.y, d, pvy + k);
+        hn::Store(pre.v.z, d, pvz + k);
+        hn::Store(pre.sb, d, psb + k);
+      }
+      for (size_t k = 0; k < count; k += lanes) {
+        const size_t at = i + k;
+        const PreV pre{hn::Load(d, pw + k), V3{hn::Load(d, pvx + k), hn::Load(d, pvy + k), hn::Load(d, pvz + k)},
+                       hn::Load(d, psb + k)};
+        VI px;
+        if constexpr (kTex) {
+          px = shade(d, hn::LoadU(d, dx + at), hn::LoadU(d, dy + at),
+                     TexV{hn::LoadU(d, tr + at), hn::LoadU(d, tg + at), hn::LoadU(d, tb + at)}, pre);
+        } else {
+          px = shade(d, hn::LoadU(d, dx + at), hn::LoadU(d, dy + at), NoTex{}, pre);
+        }
+        hn::StoreU(hn::BitCast(du, px), du, rgba + at);
+      }
+      i += count;
+    }
+  }
   for (; i + lanes <= n; i += lanes) {
     VI px;
     if constexpr (kTex) {
@@ -432,6 +552,10 @@ HWY_INLINE void StoreSegment(DS ds, hn::Vec<DS> px, uint32_t bits, uint8_t* HWY_
 #define CATMULL_SHADE_BLOCK_SEGMENTS 0
 #endif
 
+// The size of the first stage's arrays in the block loop (none without it).
+template <bool kTwoPass>
+constexpr size_t kTwoPassArray = kTwoPass ? 64 : 1;
+
 // shade_block: the vectors of Lanes(d) pixels in block order (p = 8 row +
 // column) that hold a pixel of the mask, offsets from integer iotas.
 template <bool kTex, class Shade>
@@ -460,12 +584,41 @@ HWY_INLINE void RunJob(const BlockJob& job, const Shade& shade) {
       hn::Mul(hn::ConvertTo(d, hn::Add(hn::Set(di, job.fy), hn::ShiftLeft<8>(hn::ShiftRight<3>(iota)))),
               scale);
   const uint64_t vector_bits = lanes >= 64 ? ~uint64_t{0} : (uint64_t{1} << lanes) - 1;
+  const auto offsets = [&](size_t v, VF& dx, VF& dy) {
+    dx = (v & 7) == 0 ? dx0 : hn::Add(dx0, hn::Set(d, float(v & 7)));
+    dy = v < 8 ? dy0 : hn::Add(dy0, hn::Set(d, float(v >> 3)));
+  };
+  // The lit kernels' first stage as a pass over the block's vectors first,
+  // as in the lists' RunJob.
+  constexpr size_t kPre = kTwoPassArray<Shade::kTwoPass>;
+  HWY_ALIGN float pw[kPre], pvx[kPre], pvy[kPre], pvz[kPre], psb[kPre];
+  if constexpr (Shade::kTwoPass) {
+    for (size_t v = 0; v < 64; v += lanes) {
+      if (((mask >> v) & vector_bits) == 0) continue;
+      VF dx, dy;
+      offsets(v, dx, dy);
+      const PreV pre = shade.prepare(d, dx, dy);
+      hn::Store(pre.w, d, pw + v);
+      hn::Store(pre.v.x, d, pvx + v);
+      hn::Store(pre.v.y, d, pvy + v);
+      hn::Store(pre.v.z, d, pvz + v);
+      hn::Store(pre.sb, d, psb + v);
+    }
+  }
   for (size_t v = 0; v < 64; v += lanes) {
     const uint64_t bits = (mask >> v) & vector_bits;
     if (bits == 0) continue;
-    const VF dx = (v & 7) == 0 ? dx0 : hn::Add(dx0, hn::Set(d, float(v & 7)));
-    const VF dy = v < 8 ? dy0 : hn::Add(dy0, hn::Set(d, float(v >> 3)));
-    const auto px = hn::BitCast(du, shade(d, dx, dy, NoTex{}));
+    VF dx, dy;
+    offsets(v, dx, dy);
+    VI shaded;
+    if constexpr (Shade::kTwoPass) {
+      const PreV pre{hn::Load(d, pw + v), V3{hn::Load(d, pvx + v), hn::Load(d, pvy + v), hn::Load(d, pvz + v)},
+                     hn::Load(d, psb + v)};
+      shaded = shade(d, dx, dy, NoTex{}, pre);
+    } else {
+      shaded = shade(d, dx, dy, NoTex{});
+    }
+    const auto px = hn::BitCast(du, shaded);
     uint8_t* HWY_RESTRICT dst = color + (v / 8) * stride + 4 * (v % 8);
 #if CATMULL_SHADE_BLOCK_SEGMENTS
     if constexpr (kMax <= 8) {  // one row or part of one
@@ -651,12 +804,18 @@ BatchContext make_context(const SetupTriangle& t, const Lighting& lighting) {
   c.eye = lighting.eye;
   // Only the eye at infinity reads it (view_dir is L there); a finite eye
   // skips the square root and divisions, once per batch.
-  c.half_inf = lighting.eye_at_infinity ? safe_normalize(lighting.light_dir + lighting.light_dir)
-                                        : glm::vec3(0.0f);
+  const HalfVector inf = blinn_half(lighting.light_dir, lighting.light_dir);
+  c.half_inf = inf.h;
+  c.sqrt_b_inf = inf.sqrt_b;
   c.normal_sign = t.back_facing ? -0.0f : 0.0f;
-  c.unit_normal = t.constant_normal ? safe_normalize(glm::vec3(t.var[kVarNormal].v0, t.var[kVarNormal + 1].v0,
-                                                                t.var[kVarNormal + 2].v0))
-                                    : glm::vec3(0.0f);
+  const glm::vec3 raw(t.var[kVarNormal].v0, t.var[kVarNormal + 1].v0, t.var[kVarNormal + 2].v0);
+  c.unit_normal = t.constant_normal ? safe_normalize(raw) : glm::vec3(0.0f);
+  // (As blinn_phong computes them per sample from the flipped normal.)
+  const glm::vec3 n = t.back_facing ? -raw : raw;
+  const float a = glm::dot(n, n);
+  c.n_dot_l = glm::dot(n, lighting.light_dir);
+  c.sqrt_a = std::sqrt(a);
+  c.unit_a = a > 0.0f && a < INFINITY;
   c.srgb = &srgb_tables();
   c.srgb_gather = srgb_gathers();
   return c;

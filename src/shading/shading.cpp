@@ -6,15 +6,19 @@
 namespace catmull::detail {
 
 glm::vec3 blinn_phong(const glm::vec3& base, const glm::vec3& n, const glm::vec3& l,
-                      const glm::vec3& v) {
-  const float ndotl = glm::dot(n, l);
+                      const glm::vec3& d) {
+  const HalfVector hv = blinn_half(l, d);
+  const float a = glm::dot(n, n);
+  const bool unit = a > 0.0f && a < INFINITY;
+  const float r = 1.0f / (std::sqrt(a) * hv.sqrt_b);
+  const float ndotl = unit ? (glm::dot(n, l) * hv.sqrt_b) * r : 0.0f;
+  const float ndoth = unit ? glm::dot(n, hv.h) * r : 0.0f;
   glm::vec3 c = base * (0.1f + std::max(ndotl, 0.0f));
   if (ndotl > 0.0f) {
-    const glm::vec3 h = safe_normalize(l + v);
     // max(N.H, 0)^32 as five squarings, not std::pow: the SIMD kernel
     // (shade_batch.cpp) cannot reproduce libm's pow bit for bit, but it can
     // reproduce these multiplications, so every path computes the same.
-    const float x = std::max(glm::dot(n, h), 0.0f);
+    const float x = std::max(ndoth, 0.0f);
     const float x2 = x * x, x4 = x2 * x2, x8 = x4 * x4, x16 = x8 * x8, x32 = x16 * x16;
     c += glm::vec3(0.3f * x32);
   }
@@ -102,14 +106,18 @@ void shade_fragment(Shading mode, const float* var, const glm::vec4& base, bool 
     case Shading::kFlat:
       rgb = glm::vec3(flat);
       break;
-    case Shading::kPhong:
     case Shading::kBlinn: {
+      glm::vec3 n(var[kVarNormal], var[kVarNormal + 1], var[kVarNormal + 2]);
+      if (back_facing) n = -n;
+      const glm::vec3 p(var[kVarPosition], var[kVarPosition + 1], var[kVarPosition + 2]);
+      rgb = blinn_phong(glm::vec3(base), n, lighting.light_dir, lighting.to_eye(p));
+      break;
+    }
+    case Shading::kPhong: {
       glm::vec3 n = safe_normalize(glm::vec3(var[kVarNormal], var[kVarNormal + 1], var[kVarNormal + 2]));
       if (back_facing) n = -n;
       const glm::vec3 p(var[kVarPosition], var[kVarPosition + 1], var[kVarPosition + 2]);
-      const glm::vec3 v = lighting.view_dir(p);
-      rgb = mode == Shading::kBlinn ? blinn_phong(glm::vec3(base), n, lighting.light_dir, v)
-                                    : phong(glm::vec3(base), n, lighting.light_dir, v);
+      rgb = phong(glm::vec3(base), n, lighting.light_dir, lighting.view_dir(p));
       break;
     }
     case Shading::kNormal: {

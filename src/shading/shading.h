@@ -30,13 +30,45 @@ struct Lighting {
     const float len = glm::length(v);
     return len > 0.0f ? v * (1.0f / len) : light_dir;  // (one division: see safe_normalize)
   }
+  // The direction from p towards the eye, not normalised (blinn_phong's d):
+  // eye - p, or L for an eye at infinity.
+  glm::vec3 to_eye(const glm::vec3& p) const { return eye_at_infinity ? light_dir : eye - p; }
 };
 
 // conventions.md's headlight Blinn-Phong:
 // c = base (0.1 + max(N.L, 0)) + 0.3 max(N.H, 0)^32, specular only where N.L > 0.
 // The power is computed as five squarings (bit-identical in SIMD).
+//
+// n: the normal as shaded (any length: the interpolated one, flipped on back
+// faces); l: the unit light direction; d: the direction to the eye (any
+// length; Lighting::to_eye). The three normalisations share one division:
+// - H = l |d| + d, a positive multiple of L + V (l where |d| is not > 0:
+//   V = L then), or 0 where H.H is 0 or not finite (as safe_normalize);
+// - with a = n.n, b = H.H (1 where H is 0) and r = 1 / (sqrt(a) sqrt(b)):
+//   N.L = (n.l sqrt(b)) r and N.H = (n.H) r, both 0 unless 0 < a < inf (a
+//   zero or non-finite normal, as safe_normalize).
+// Per sample that is three square roots and one division, where
+// normalising n, V and H took three of each: the divider is what limits the
+// SIMD kernel (shade_batch.cpp), which computes the same operations.
 glm::vec3 blinn_phong(const glm::vec3& base, const glm::vec3& n, const glm::vec3& l,
-                      const glm::vec3& v);
+                      const glm::vec3& d);
+
+// blinn_phong's H and sqrt(b), from l and d.
+struct HalfVector {
+  glm::vec3 h;
+  float sqrt_b;
+};
+inline HalfVector blinn_half(const glm::vec3& l, const glm::vec3& d) {
+  const float len_d = std::sqrt(glm::dot(d, d));
+  HalfVector r{len_d > 0.0f ? l * len_d + d : l, 1.0f};
+  const float b = glm::dot(r.h, r.h);
+  if (b > 0.0f && b < INFINITY) {
+    r.sqrt_b = std::sqrt(b);
+  } else {
+    r.h = glm::vec3(0.0f);
+  }
+  return r;
+}
 
 // Phong reflection with the same headlight: the specular term is
 // 0.3 max(R.V, 0)^8 with R = reflect(-L, N) (exponent 8 ~ Blinn's 32).

@@ -77,6 +77,7 @@ RandomTriangle random_triangle(std::mt19937& rng, int index) {
       t.v[2].var[kVarColor + 1] = INFINITY;
       break;
     case 6:  // the surface passes through the eye (placed there by the caller)
+    case 7:  // the view direction exactly against the light (L + V = 0, set by the caller)
       for (ClipVertex& c : t.v)
         for (int k = 0; k < 3; ++k) c.var[kVarPosition + k] = 0.5f;
       break;
@@ -91,13 +92,20 @@ struct Lights {
   Lighting infinite;
 };
 
-Lights random_lights(std::mt19937& rng, bool eye_on_surface) {
+// index % 8 == 6: the eye on random_triangle's surface of constant
+// positions 0.5; 7: the light exactly against the view from that surface
+// (blinn_phong's H is 0 in affine interpolation, where the positions stay
+// exactly 0.5: V = (0, 0, -1), L = (0, 0, 1)).
+Lights random_lights(std::mt19937& rng, int index) {
   std::uniform_real_distribution<float> unit(-1.0f, 1.0f), pos(-3.0f, 3.0f);
   Lights l;
   glm::vec3 dir(unit(rng), unit(rng), unit(rng) + 1.5f);
   dir = glm::normalize(dir);
+  if (index % 8 == 7) dir = glm::vec3(0.0f, 0.0f, 1.0f);
   l.finite.light_dir = l.infinite.light_dir = dir;
-  l.finite.eye = eye_on_surface ? glm::vec3(0.5f) : glm::vec3(pos(rng), pos(rng), pos(rng));
+  l.finite.eye = index % 8 == 6   ? glm::vec3(0.5f)
+                 : index % 8 == 7 ? glm::vec3(0.5f, 0.5f, -3.5f)
+                                  : glm::vec3(pos(rng), pos(rng), pos(rng));
   l.finite.eye_at_infinity = false;
   l.infinite.eye = glm::vec3(0.0f);
   l.infinite.eye_at_infinity = true;
@@ -169,7 +177,7 @@ std::vector<Case> make_cases(Interpolation interpolation, uint32_t seed, int cou
     Case c;
     if (setup_triangle(rt.v[0], rt.v[1], rt.v[2], params, c.tri) != SetupResult::kKept) continue;
     c.tri.flat_color = glm::vec4(0.3f, -0.2f, 1.7f, 1.0f);
-    c.lights = random_lights(rng, cases.size() % 8 == 6);
+    c.lights = random_lights(rng, int(cases.size()));
     // Offsets of random 1/256-pixel positions in (a little beyond) the box.
     std::uniform_int_distribution<int> fx(c.tri.min_x * 256, (c.tri.max_x + 1) * 256);
     std::uniform_int_distribution<int> fy(c.tri.min_y * 256, (c.tri.max_y + 1) * 256);
