@@ -707,7 +707,9 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
 
   // The tile's records lie in one run per chunk, each a cache miss to
   // start: their first lines are asked for at once, and each record's
-  // successors a few ahead (a run of sub-pixel triangles is short).
+  // successors eight ahead (four left the engine's loop waiting on the
+  // record two ahead, which the stored-triangle test below reads: 14% of
+  // raster_tile's time).
   for (const FrontEndChunk& ch : chunks) {
     const size_t at = ch.bin_start[size_t(tile)];
     if (at != ch.bin_start[size_t(tile) + 1]) __builtin_prefetch(ch.bin_items.data() + at);
@@ -716,7 +718,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
     const BinRecord* it = ch.bin_items.data() + ch.bin_start[size_t(tile)];
     const BinRecord* end = ch.bin_items.data() + ch.bin_start[size_t(tile) + 1];
     for (; it != end; ++it) {
-      if (end - it > 4) __builtin_prefetch(it + 4);
+      if (end - it > 8) __builtin_prefetch(it + 8);
       // A stored SetupTriangle (a shaded soup's) was written by the front
       // end long before and is out of the cache: the lines shading reads
       // are asked for two records ahead (the tiny path shades at once).
