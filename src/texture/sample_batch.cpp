@@ -385,31 +385,45 @@ HWY_INLINE TapsV LinearTaps(DF d, VF r, VI size, Wrap mode) {
           hn::Sub(x, fx)};
 }
 
-// Texture::bilinear at the reduced coordinates ru, rv.
-HWY_INLINE V4 Bilinear(DF d, const BatchTexture& t, const LevelV& l, VF ru, VF rv) {
+// Texture::bilinear's four taps at the reduced coordinates ru, rv: the
+// first floats of its two rows and offsets of its two columns (4 * texel
+// index), the column and row weights.
+struct BilinearTapsV {
+  VI row0, row1, c0, c1;
+  VF a, b;
+};
+
+HWY_INLINE BilinearTapsV BilinearTaps(DF d, const BatchTexture& t, const LevelV& l, VF ru, VF rv) {
   const TapsV tu = LinearTaps(d, ru, l.w, t.wrap_u);
   const TapsV tv = LinearTaps(d, rv, l.h, t.wrap_v);
-  const VI row0 = hn::Add(l.off4, hn::ShiftLeft<2>(RowStart(t, l, tv.i0)));
-  const VI row1 = hn::Add(l.off4, hn::ShiftLeft<2>(RowStart(t, l, tv.i1)));
-  const VI c0 = hn::ShiftLeft<2>(tu.i0);
-  const VI c1 = hn::ShiftLeft<2>(tu.i1);
+  return {hn::Add(l.off4, hn::ShiftLeft<2>(RowStart(t, l, tv.i0))),
+          hn::Add(l.off4, hn::ShiftLeft<2>(RowStart(t, l, tv.i1))),
+          hn::ShiftLeft<2>(tu.i0),
+          hn::ShiftLeft<2>(tu.i1),
+          tu.a,
+          tv.a};
+}
+
+// Texture::bilinear at the reduced coordinates ru, rv.
+HWY_INLINE V4 Bilinear(DF d, const BatchTexture& t, const LevelV& l, VF ru, VF rv) {
+  const BilinearTapsV p = BilinearTaps(d, t, l, ru, rv);
   const VF one = hn::Set(d, 1.0f);
-  const VF au = hn::Sub(one, tu.a);
+  const VF au = hn::Sub(one, p.a);
 #if HWY_TARGET != HWY_SCALAR
   // Every lane's second column the texel after its first (no wrap or
   // clamp between them, the common case): the pairs come in one load.
-  if (hn::AllTrue(DI(), hn::Eq(c1, hn::Add(c0, hn::Set(DI(), 4))))) {
+  if (hn::AllTrue(DI(), hn::Eq(p.c1, hn::Add(p.c0, hn::Set(DI(), 4))))) {
     V4 t00, t10, t01, t11;
-    FetchPair(d, t.texels, hn::Add(row0, c0), t00, t10);
-    FetchPair(d, t.texels, hn::Add(row1, c0), t01, t11);
-    return Mix(Mix(t00, au, t10, tu.a), hn::Sub(one, tv.a), Mix(t01, au, t11, tu.a), tv.a);
+    FetchPair(d, t.texels, hn::Add(p.row0, p.c0), t00, t10);
+    FetchPair(d, t.texels, hn::Add(p.row1, p.c0), t01, t11);
+    return Mix(Mix(t00, au, t10, p.a), hn::Sub(one, p.b), Mix(t01, au, t11, p.a), p.b);
   }
 #endif
   const V4 top =
-      Mix(Fetch(d, t.texels, hn::Add(row0, c0)), au, Fetch(d, t.texels, hn::Add(row0, c1)), tu.a);
+      Mix(Fetch(d, t.texels, hn::Add(p.row0, p.c0)), au, Fetch(d, t.texels, hn::Add(p.row0, p.c1)), p.a);
   const V4 bottom =
-      Mix(Fetch(d, t.texels, hn::Add(row1, c0)), au, Fetch(d, t.texels, hn::Add(row1, c1)), tu.a);
-  return Mix(top, hn::Sub(one, tv.a), bottom, tv.a);
+      Mix(Fetch(d, t.texels, hn::Add(p.row1, p.c0)), au, Fetch(d, t.texels, hn::Add(p.row1, p.c1)), p.a);
+  return Mix(top, hn::Sub(one, p.b), bottom, p.b);
 }
 
 // Texture::trilinear; lambda in [0, levels - 1].
@@ -515,19 +529,15 @@ struct TrilinearPlan {
 HWY_INLINE void PlanBilinear(DF d, const BatchTexture& t, const LevelV& l, VF ru, VF rv, LevelPlan& p,
                              size_t k, size_t vec) {
   const DI di;
-  const TapsV tu = LinearTaps(d, ru, l.w, t.wrap_u);
-  const TapsV tv = LinearTaps(d, rv, l.h, t.wrap_v);
-  const VI row0 = hn::Add(l.off4, hn::ShiftLeft<2>(RowStart(t, l, tv.i0)));
-  const VI row1 = hn::Add(l.off4, hn::ShiftLeft<2>(RowStart(t, l, tv.i1)));
-  const VI c0 = hn::ShiftLeft<2>(tu.i0);
-  const VI c1 = hn::ShiftLeft<2>(tu.i1);
-  hn::Store(hn::Add(row0, c0), di, p.i00 + k);
-  hn::Store(hn::Add(row0, c1), di, p.i10 + k);
-  hn::Store(hn::Add(row1, c0), di, p.i01 + k);
-  hn::Store(hn::Add(row1, c1), di, p.i11 + k);
-  hn::Store(tu.a, d, p.a + k);
-  hn::Store(tv.a, d, p.b + k);
-  p.pairs[vec] = HWY_TARGET != HWY_SCALAR && hn::AllTrue(di, hn::Eq(c1, hn::Add(c0, hn::Set(di, 4))));
+  const BilinearTapsV taps = BilinearTaps(d, t, l, ru, rv);
+  hn::Store(hn::Add(taps.row0, taps.c0), di, p.i00 + k);
+  hn::Store(hn::Add(taps.row0, taps.c1), di, p.i10 + k);
+  hn::Store(hn::Add(taps.row1, taps.c0), di, p.i01 + k);
+  hn::Store(hn::Add(taps.row1, taps.c1), di, p.i11 + k);
+  hn::Store(taps.a, d, p.a + k);
+  hn::Store(taps.b, d, p.b + k);
+  p.pairs[vec] =
+      HWY_TARGET != HWY_SCALAR && hn::AllTrue(di, hn::Eq(taps.c1, hn::Add(taps.c0, hn::Set(di, 4))));
 }
 
 // Bilinear from a LevelPlan's vector at k.
