@@ -246,11 +246,28 @@ HWY_INLINE VI Pack(VI r, VI g, VI b) {
 
 // A lit kernel's first stage, which RunJob can run as a pass of its own
 // over many vectors: w = 1 / (1/w) and the view direction (a division,
-// then a square root and a division, each waiting on the one before).
+// then square roots and, for Phong, a division, each waiting on the one
+// before).
 struct PreV {
   VF w;
   V3 v;   // Phong: the unit view direction; Blinn: blinn_phong's H
   VF sb;  // Blinn: sqrt(b)
+};
+
+// PreV for up to 64 fragments, between the two passes.
+struct PreArrays {
+  HWY_ALIGN float w[64], vx[64], vy[64], vz[64], sb[64];
+  HWY_INLINE void store(DF d, const PreV& p, size_t k) {
+    hn::Store(p.w, d, w + k);
+    hn::Store(p.v.x, d, vx + k);
+    hn::Store(p.v.y, d, vy + k);
+    hn::Store(p.v.z, d, vz + k);
+    hn::Store(p.sb, d, sb + k);
+  }
+  HWY_INLINE PreV load(DF d, size_t k) const {
+    return {hn::Load(d, w + k), V3{hn::Load(d, vx + k), hn::Load(d, vy + k), hn::Load(d, vz + k)},
+            hn::Load(d, sb + k)};
+  }
 };
 
 // Whether the kernel has that stage (the lit kinds with a finite eye).
@@ -434,38 +451,47 @@ HWY_INLINE void RunJob(const ListJob& job, const Shade& shade) {
   const size_t lanes = hn::Lanes(d);
   size_t i = 0;
   if constexpr (Shade::kTwoPass) {
-    // In two passes over up to kChunk fragments: Prepare's stage of all
-    // (whose divisions and square root then overlap from one vector to the
+    // In two passes over up to 64 fragments: Prepare's stage of all
+    // (whose divider operations then overlap from one vector to the
     // next), then the rest. In one pass each vector's chain through the
-    // divider (up to five divisions and square roots, each waiting on the
-    // one before) held back the next vector's. Same operations, same bits.
-    constexpr size_t kChunk = 64;
-    HWY_ALIGN float pw[kChunk], pvx[kChunk], pvy[kChunk], pvz[kChunk], psb[kChunk];
-    while (i + lanes <= n) {
-      const size_t count = std::min(kChunk, (n - i) / lanes * lanes);
+    // divider (a division and square roots, each waiting on the one
+    // before) held back the next vector's. Same operations, same bits.
+    // With masked loads and stores the last, partial vector goes along
+    // (its other lanes load as 0, as in the tail below); else the tail
+    // takes it.
+    constexpr bool kMasked = HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2;
+    const auto load = [&](const float* x, size_t rest) {
+      if constexpr (kMasked) {
+        if (rest < lanes) return hn::MaskedLoad(hn::FirstN(d, rest), d, x);
+      }
+      return hn::LoadU(d, x);
+    };
+    PreArrays pre;
+    while (kMasked ? i < n : i + lanes <= n) {
+      const size_t count = kMasked ? std::min<size_t>(64, n - i) : std::min<size_t>(64, (n - i) / lanes * lanes);
       for (size_t k = 0; k < count; k += lanes) {
-        const PreV pre = shade.prepare(d, hn::LoadU(d, dx + i + k), hn::LoadU(d, dy + i + k));
-        hn::Store(pre.w, d, pw + k);
-        hn::Store(pre.v.x, d, pvx + k);
-        hn::Store(pre.v.y, d, pvy + k);
-        hn::Store(pre.v.z, d, pvz + k);
-        hn::Store(pre.sb, d, psb + k);
+        pre.store(d, shade.prepare(d, load(dx + i + k, count - k), load(dy + i + k, count - k)), k);
       }
       for (size_t k = 0; k < count; k += lanes) {
-        const size_t at = i + k;
-        const PreV pre{hn::Load(d, pw + k), V3{hn::Load(d, pvx + k), hn::Load(d, pvy + k), hn::Load(d, pvz + k)},
-                       hn::Load(d, psb + k)};
+        const size_t at = i + k, rest = count - k;
         VI px;
         if constexpr (kTex) {
-          px = shade(d, hn::LoadU(d, dx + at), hn::LoadU(d, dy + at),
-                     TexV{hn::LoadU(d, tr + at), hn::LoadU(d, tg + at), hn::LoadU(d, tb + at)}, pre);
+          px = shade(d, load(dx + at, rest), load(dy + at, rest),
+                     TexV{load(tr + at, rest), load(tg + at, rest), load(tb + at, rest)}, pre.load(d, k));
         } else {
-          px = shade(d, hn::LoadU(d, dx + at), hn::LoadU(d, dy + at), NoTex{}, pre);
+          px = shade(d, load(dx + at, rest), load(dy + at, rest), NoTex{}, pre.load(d, k));
+        }
+        if constexpr (kMasked) {
+          if (rest < lanes) {
+            hn::BlendedStore(hn::BitCast(du, px), hn::RebindMask(du, hn::FirstN(d, rest)), du, rgba + at);
+            continue;
+          }
         }
         hn::StoreU(hn::BitCast(du, px), du, rgba + at);
       }
       i += count;
     }
+    if (i == n) return;
   }
   for (; i + lanes <= n; i += lanes) {
     VI px;
@@ -552,10 +578,6 @@ HWY_INLINE void StoreSegment(DS ds, hn::Vec<DS> px, uint32_t bits, uint8_t* HWY_
 #define CATMULL_SHADE_BLOCK_SEGMENTS 0
 #endif
 
-// The size of the first stage's arrays in the block loop (none without it).
-template <bool kTwoPass>
-constexpr size_t kTwoPassArray = kTwoPass ? 64 : 1;
-
 // shade_block: the vectors of Lanes(d) pixels in block order (p = 8 row +
 // column) that hold a pixel of the mask, offsets from integer iotas.
 template <bool kTex, class Shade>
@@ -590,19 +612,13 @@ HWY_INLINE void RunJob(const BlockJob& job, const Shade& shade) {
   };
   // The lit kernels' first stage as a pass over the block's vectors first,
   // as in the lists' RunJob.
-  constexpr size_t kPre = kTwoPassArray<Shade::kTwoPass>;
-  HWY_ALIGN float pw[kPre], pvx[kPre], pvy[kPre], pvz[kPre], psb[kPre];
+  [[maybe_unused]] std::conditional_t<Shade::kTwoPass, PreArrays, char> pre;
   if constexpr (Shade::kTwoPass) {
     for (size_t v = 0; v < 64; v += lanes) {
       if (((mask >> v) & vector_bits) == 0) continue;
       VF dx, dy;
       offsets(v, dx, dy);
-      const PreV pre = shade.prepare(d, dx, dy);
-      hn::Store(pre.w, d, pw + v);
-      hn::Store(pre.v.x, d, pvx + v);
-      hn::Store(pre.v.y, d, pvy + v);
-      hn::Store(pre.v.z, d, pvz + v);
-      hn::Store(pre.sb, d, psb + v);
+      pre.store(d, shade.prepare(d, dx, dy), v);
     }
   }
   for (size_t v = 0; v < 64; v += lanes) {
@@ -612,9 +628,7 @@ HWY_INLINE void RunJob(const BlockJob& job, const Shade& shade) {
     offsets(v, dx, dy);
     VI shaded;
     if constexpr (Shade::kTwoPass) {
-      const PreV pre{hn::Load(d, pw + v), V3{hn::Load(d, pvx + v), hn::Load(d, pvy + v), hn::Load(d, pvz + v)},
-                     hn::Load(d, psb + v)};
-      shaded = shade(d, dx, dy, NoTex{}, pre);
+      shaded = shade(d, dx, dy, NoTex{}, pre.load(d, v));
     } else {
       shaded = shade(d, dx, dy, NoTex{});
     }
@@ -797,9 +811,9 @@ bool cached_constant_colour(const ShadeBatch& b, const Lighting& lighting, uint3
   return b.constant_state == 1;
 }
 
-// The per-batch values, only those `mode` reads: a batch is as short as a
-// few fragments on a detailed model, and these square roots and divisions
-// were 2% of the built-in scene's frame when made for every batch.
+// The per-batch values, only those `mode` reads (a detailed model's
+// batches are a few fragments each: their square roots and divisions are
+// not made for nothing).
 BatchContext make_context(const SetupTriangle& t, const Lighting& lighting, Shading mode) {
   BatchContext c;
   c.tri = &t;
