@@ -456,42 +456,27 @@ HWY_INLINE void RunJob(const ListJob& job, const Shade& shade) {
     // next), then the rest. In one pass each vector's chain through the
     // divider (a division and square roots, each waiting on the one
     // before) held back the next vector's. Same operations, same bits.
-    // With masked loads and stores the last, partial vector goes along
-    // (its other lanes load as 0, as in the tail below); else the tail
-    // takes it.
-    constexpr bool kMasked = HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2;
-    const auto load = [&](const float* x, size_t rest) {
-      if constexpr (kMasked) {
-        if (rest < lanes) return hn::MaskedLoad(hn::FirstN(d, rest), d, x);
-      }
-      return hn::LoadU(d, x);
-    };
+    // (The tail below, in one pass: taking it along by masked loads
+    // measured no faster on the engine's short lists.)
     PreArrays pre;
-    while (kMasked ? i < n : i + lanes <= n) {
-      const size_t count = kMasked ? std::min<size_t>(64, n - i) : std::min<size_t>(64, (n - i) / lanes * lanes);
+    while (i + lanes <= n) {
+      const size_t count = std::min<size_t>(64, (n - i) / lanes * lanes);
       for (size_t k = 0; k < count; k += lanes) {
-        pre.store(d, shade.prepare(d, load(dx + i + k, count - k), load(dy + i + k, count - k)), k);
+        pre.store(d, shade.prepare(d, hn::LoadU(d, dx + i + k), hn::LoadU(d, dy + i + k)), k);
       }
       for (size_t k = 0; k < count; k += lanes) {
-        const size_t at = i + k, rest = count - k;
+        const size_t at = i + k;
         VI px;
         if constexpr (kTex) {
-          px = shade(d, load(dx + at, rest), load(dy + at, rest),
-                     TexV{load(tr + at, rest), load(tg + at, rest), load(tb + at, rest)}, pre.load(d, k));
+          px = shade(d, hn::LoadU(d, dx + at), hn::LoadU(d, dy + at),
+                     TexV{hn::LoadU(d, tr + at), hn::LoadU(d, tg + at), hn::LoadU(d, tb + at)}, pre.load(d, k));
         } else {
-          px = shade(d, load(dx + at, rest), load(dy + at, rest), NoTex{}, pre.load(d, k));
-        }
-        if constexpr (kMasked) {
-          if (rest < lanes) {
-            hn::BlendedStore(hn::BitCast(du, px), hn::RebindMask(du, hn::FirstN(d, rest)), du, rgba + at);
-            continue;
-          }
+          px = shade(d, hn::LoadU(d, dx + at), hn::LoadU(d, dy + at), NoTex{}, pre.load(d, k));
         }
         hn::StoreU(hn::BitCast(du, px), du, rgba + at);
       }
       i += count;
     }
-    if (i == n) return;
   }
   for (; i + lanes <= n; i += lanes) {
     VI px;
