@@ -490,15 +490,6 @@ HWY_INLINE VF IsotropicLambda(DF d, const BatchTexture& t, VF dudx, VF dvdx, VF 
   return LambdaOf(d, t, f, f.major2);
 }
 
-// Trilinear at a lambda from IsotropicLambda: where it is 0 in every lane
-// (a magnified surface), level 0's bilinear alone, which is what Trilinear
-// gives there (level 0, f = 0, no blend), without its level lookups.
-HWY_INLINE V4 TrilinearAt(DF d, const BatchTexture& t, VF u, VF v, VF lambda) {
-  if (hn::AllTrue(d, hn::Eq(lambda, hn::Zero(d))))
-    return Bilinear(d, t, Level0(DI(), t), ReduceCoord(d, u, t.wrap_u), ReduceCoord(d, v, t.wrap_v));
-  return Trilinear(d, t, u, v, lambda);
-}
-
 // Isotropic trilinear in passes over a chunk of up to kPlanChunk points
 // (SampleAll): the levels of detail of all, then the texel indices and
 // weights of all (PlanTrilinear), then the reads and the filtering
@@ -560,7 +551,10 @@ HWY_INLINE V4 PlannedBilinear(DF d, const float* texels, const LevelPlan& p, siz
   return Mix(top, hn::Sub(one, b), bottom, b);
 }
 
-// TrilinearAt's taps and weights for the vector at k of a chunk.
+// Trilinear's taps and weights at a lambda from IsotropicLambda, for the
+// vector at k of a chunk. Where lambda is 0 in every lane (a magnified
+// surface), level 0's bilinear alone, which is what Trilinear gives there
+// (level 0, f = 0, no blend), without its level lookups.
 HWY_INLINE void PlanTrilinear(DF d, const BatchTexture& t, VF u, VF v, VF lambda, TrilinearPlan& p, size_t k,
                               size_t vec) {
   const DI di;
@@ -703,9 +697,10 @@ HWY_INLINE void SampleAll(const BatchTexture& t, const BatchPointers& p, size_t 
   const size_t lanes = hn::Lanes(d);
   size_t i = 0;
   if (t.filter == TextureFilter::kTrilinear && t.max_n == 1) {
-    // In three passes over up to kPlanChunk points (see kPlanChunk). With masked loads and stores the last, partial vector goes along
-    // (its other lanes load as 0: uv = 0 and zero derivatives, valid
-    // inputs whose results are dropped); else the tail below takes it.
+    // In three passes over up to kPlanChunk points (see kPlanChunk). With
+    // masked loads and stores the last, partial vector goes along (its
+    // other lanes load as 0: uv = 0 and zero derivatives, valid inputs
+    // whose results are dropped); else the tail below takes it.
     constexpr bool kMasked = HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2;
     const auto load = [&](const float* x, size_t rest) {
       if constexpr (kMasked) {
