@@ -58,6 +58,7 @@ struct BatchTexture {
   // log2(width[0]) when it is a power of two (the texel rows' offsets are
   // then shifts), else -1.
   int32_t width_log2 = -1;
+  bool height_pow2 = false;  // height[0] a power of two (so every level's)
 };
 
 struct TextureAccess {
@@ -76,6 +77,8 @@ struct TextureAccess {
     out.max_n = std::clamp(s.max_anisotropy, 1, kMaxAnisotropy);
     const int32_t w0 = out.width[0];
     out.width_log2 = w0 > 0 && (w0 & (w0 - 1)) == 0 ? std::countr_zero(uint32_t(w0)) : -1;
+    const int32_t h0 = out.height[0];
+    out.height_pow2 = h0 > 0 && (h0 & (h0 - 1)) == 0;
   }
 };
 
@@ -356,16 +359,25 @@ HWY_INLINE LevelV Level0(DI di, const BatchTexture& t) {
           hn::Set(di, t.width_log2)};
 }
 
+// WrapTexel, with `pow2` where size is a power of two: repeat is then i &
+// (size - 1) for every i in [-1, size] (two's complement: -1 & (size - 1)
+// = size - 1), one operation for its four. (Every level's size is a power
+// of two where level 0's is: max(1, size >> level).)
+HWY_INLINE VI WrapTexel(DI di, VI i, VI size, Wrap mode, bool pow2) {
+  if (pow2 && mode == Wrap::kRepeat) return hn::And(i, hn::Sub(size, hn::Set(di, 1)));
+  return WrapTexel(di, i, size, mode);
+}
+
 // texture.cpp's nearest_tap.
-HWY_INLINE VI NearestTap(DF d, VF u, VI size, Wrap mode) {
+HWY_INLINE VI NearestTap(DF d, VF u, VI size, Wrap mode, bool pow2) {
   const DI di;
   const VF x = hn::Mul(ReduceCoord(d, u, mode), hn::ConvertTo(d, size));
-  return WrapTexel(di, hn::ConvertTo(di, FloorExact(d, x)), size, mode);
+  return WrapTexel(di, hn::ConvertTo(di, FloorExact(d, x)), size, mode, pow2);
 }
 
 HWY_INLINE V4 Nearest(DF d, const BatchTexture& t, const LevelV& l, VF u, VF v) {
-  const VI i = NearestTap(d, u, l.w, t.wrap_u);
-  const VI j = NearestTap(d, v, l.h, t.wrap_v);
+  const VI i = NearestTap(d, u, l.w, t.wrap_u, t.width_log2 >= 0);
+  const VI j = NearestTap(d, v, l.h, t.wrap_v, t.height_pow2);
   return Fetch(d, t.texels, hn::Add(l.off4, hn::ShiftLeft<2>(hn::Add(RowStart(t, l, j), i))));
 }
 
@@ -376,12 +388,12 @@ struct TapsV {
   VF a;
 };
 
-HWY_INLINE TapsV LinearTaps(DF d, VF r, VI size, Wrap mode) {
+HWY_INLINE TapsV LinearTaps(DF d, VF r, VI size, Wrap mode, bool pow2) {
   const DI di;
   const VF x = hn::Sub(hn::Mul(r, hn::ConvertTo(d, size)), hn::Set(d, 0.5f));
   const VF fx = FloorExact(d, x);
   const VI i = hn::ConvertTo(di, fx);
-  return {WrapTexel(di, i, size, mode), WrapTexel(di, hn::Add(i, hn::Set(di, 1)), size, mode),
+  return {WrapTexel(di, i, size, mode, pow2), WrapTexel(di, hn::Add(i, hn::Set(di, 1)), size, mode, pow2),
           hn::Sub(x, fx)};
 }
 
@@ -394,8 +406,8 @@ struct BilinearTapsV {
 };
 
 HWY_INLINE BilinearTapsV BilinearTaps(DF d, const BatchTexture& t, const LevelV& l, VF ru, VF rv) {
-  const TapsV tu = LinearTaps(d, ru, l.w, t.wrap_u);
-  const TapsV tv = LinearTaps(d, rv, l.h, t.wrap_v);
+  const TapsV tu = LinearTaps(d, ru, l.w, t.wrap_u, t.width_log2 >= 0);
+  const TapsV tv = LinearTaps(d, rv, l.h, t.wrap_v, t.height_pow2);
   return {hn::Add(l.off4, hn::ShiftLeft<2>(RowStart(t, l, tv.i0))),
           hn::Add(l.off4, hn::ShiftLeft<2>(RowStart(t, l, tv.i1))),
           hn::ShiftLeft<2>(tu.i0),
