@@ -860,6 +860,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
           tb.tex_r = ts.r;
           tb.tex_g = ts.g;
           tb.tex_b = ts.b;
+          tb.tex_w = fc.perspective ? ts.pt.w : nullptr;  // (block_texture_points' 1 / (1/w))
           shade_batch(tb, ts.pt.dx, ts.pt.dy, list_n, ts.rgba);
           // The colours back to their blocks' pixels.
           int n = 0;
@@ -1115,6 +1116,7 @@ void msaa_block_batched(const FrameContext& fc, const SetupTriangle& t, const Sh
       const float w = 1.0f / t.inv_w.at(dx, dy);
       float qu = t.var[kVarUv].at(dx, dy), qv = t.var[kVarUv + 1].at(dx, dy);
       if (fc.perspective) qu *= w, qv *= w;
+      ts.pt.w[points] = w;
       const UvFrame f = shading_uv_frame(fc, t, x, y, glm::vec2(qu, qv));
       ts.pt.u[points] = f.uv.x;
       ts.pt.v[points] = f.uv.y;
@@ -1217,6 +1219,7 @@ void TiledPath::raster_msaa_tile(const FrameContext& fc, const std::vector<Front
         sb.tex_r = ts.r;
         sb.tex_g = ts.g;
         sb.tex_b = ts.b;
+        sb.tex_w = fc.perspective ? ts.pt.w : nullptr;  // (add's 1 / (1/w))
       }
       const SampleBox box = box_of(t);
       const int bx_lo = (std::max<int>(box.min_x, tx0) - tx0) / kBlockSize;

@@ -294,7 +294,7 @@ int BlockTexturePoints(const float* up, const float* vp, const float* wp, int32_
   const auto one = hn::Set(df, 1.0f);
   const auto fx = hn::Set(di, pfx), fy = hn::Set(di, pfy), step = hn::Set(di, 256);
   // Offsets and uv at every pixel centre (the quads' helper pixels included).
-  HWY_ALIGN float bdx[kBlockPixels], bdy[kBlockPixels], bu[kBlockPixels], bv[kBlockPixels];
+  HWY_ALIGN float bdx[kBlockPixels], bdy[kBlockPixels], bu[kBlockPixels], bv[kBlockPixels], bw[kBlockPixels];
   for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
     const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(hn::Load(di, kLanes.column + v), step))), scale);
     const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(hn::Load(di, kLanes.row + v), step))), scale);
@@ -309,6 +309,7 @@ int BlockTexturePoints(const float* up, const float* vp, const float* wp, int32_
       const auto r = hn::Div(one, at(wp));
       u = hn::Mul(u, r);
       w = hn::Mul(w, r);
+      hn::Store(r, df, bw + v);
     }
     hn::Store(u, df, bu + v);
     hn::Store(w, df, bv + v);
@@ -362,6 +363,7 @@ int BlockTexturePoints(const float* up, const float* vp, const float* wp, int32_
     put(hn::Sub(qv.o, qv.e), out->dvdx);
     put(hn::Sub(qu.d, qu.e), out->dudy);
     put(hn::Sub(qv.d, qv.e), out->dvdy);
+    if (perspective) put(hn::Load(df, bw + v), out->w);
     count += __builtin_popcountll(bits);
   }
   return count - first;

@@ -65,6 +65,9 @@ struct TexturePoints {
   // lies in it): d/dx = uv(q + 1) - uv(q), d/dy = uv(q + 8) - uv(q), q = p & ~9
   // the quad's top-left pixel.
   float dudx[kCapacity], dvdx[kCapacity], dudy[kCapacity], dvdy[kCapacity];
+  // With `perspective`: 1 / W(dx, dy), by which uv were multiplied (the
+  // shading kernels' w, ShadeBatch::tex_w). Else not written.
+  float w[kCapacity];
 };
 
 // The texture inputs of the pixels `pass` of the block into `out` from

@@ -98,6 +98,7 @@ struct ListJob {
   const float* tex_r;
   const float* tex_g;
   const float* tex_b;
+  const float* w;  // ShadeBatch::tex_w: each fragment's 1 / (1/w), or null
 };
 struct BlockJob {
   int32_t fx, fy;  // pixel (0, 0), in 1/256 pixel
@@ -270,11 +271,13 @@ struct PreArrays {
 template <BatchKind kKind, bool kEyeAtInfinity>
 constexpr bool kHasViewDir = (kKind == BatchKind::kBlinn || kKind == BatchKind::kPhong) && !kEyeAtInfinity;
 
+// `w`: the fragments' 1 / (1/w) where the caller has them (ShadeBatch::tex_w),
+// else null.
 template <BatchKind kKind, bool kPerspective, bool kEyeAtInfinity>
-HWY_INLINE PreV Prepare(DF d, const BatchContext& c, VF dx, VF dy) {
+HWY_INLINE PreV Prepare(DF d, const BatchContext& c, VF dx, VF dy, const VF* w) {
   const SetupTriangle& t = *c.tri;
   PreV pre{hn::Zero(d), V3{hn::Zero(d), hn::Zero(d), hn::Zero(d)}, hn::Set(d, 1.0f)};
-  if constexpr (kPerspective) pre.w = hn::Div(hn::Set(d, 1.0f), PlaneAt(d, t.inv_w, dx, dy));
+  if constexpr (kPerspective) pre.w = w ? *w : hn::Div(hn::Set(d, 1.0f), PlaneAt(d, t.inv_w, dx, dy));
   if constexpr (kHasViewDir<kKind, kEyeAtInfinity>) {
     const auto var = [&](int k) {
       const VF q = PlaneAt(d, t.var[k], dx, dy);
@@ -418,16 +421,16 @@ template <BatchKind kKind, bool kPerspective, bool kEyeAtInfinity>
 struct Shader {
   static constexpr bool kTwoPass = kHasViewDir<kKind, kEyeAtInfinity>;
   const BatchContext* c;
-  HWY_INLINE PreV prepare(DF d, VF dx, VF dy) const {
-    return Prepare<kKind, kPerspective, kEyeAtInfinity>(d, *c, dx, dy);
+  HWY_INLINE PreV prepare(DF d, VF dx, VF dy, const VF* w = nullptr) const {
+    return Prepare<kKind, kPerspective, kEyeAtInfinity>(d, *c, dx, dy, w);
   }
   template <class Tex>
   HWY_INLINE VI operator()(DF d, VF dx, VF dy, const Tex& tex, const PreV& pre) const {
     return ShadeVector<kKind, kPerspective, kEyeAtInfinity>(d, *c, dx, dy, tex, pre);
   }
   template <class Tex>
-  HWY_INLINE VI operator()(DF d, VF dx, VF dy, const Tex& tex) const {
-    return (*this)(d, dx, dy, tex, prepare(d, dx, dy));
+  HWY_INLINE VI operator()(DF d, VF dx, VF dy, const Tex& tex, const VF* w = nullptr) const {
+    return (*this)(d, dx, dy, tex, prepare(d, dx, dy, w));
   }
 };
 
@@ -442,6 +445,8 @@ HWY_INLINE void RunJob(const ListJob& job, const Shade& shade) {
   const float* HWY_RESTRICT tr = job.tex_r;
   const float* HWY_RESTRICT tg = job.tex_g;
   const float* HWY_RESTRICT tb = job.tex_b;
+  // The fragments' w where the caller has them (textured lists only).
+  const float* HWY_RESTRICT tw = kTex ? job.w : nullptr;
   uint32_t* HWY_RESTRICT rgba = job.rgba;
   const size_t n = job.n;
   const size_t lanes = hn::Lanes(d);
@@ -458,7 +463,8 @@ HWY_INLINE void RunJob(const ListJob& job, const Shade& shade) {
     while (i + lanes <= n) {
       const size_t count = std::min<size_t>(64, (n - i) / lanes * lanes);
       for (size_t k = 0; k < count; k += lanes) {
-        pre.store(d, shade.prepare(d, hn::LoadU(d, dx + i + k), hn::LoadU(d, dy + i + k)), k);
+        const VF w = tw ? hn::LoadU(d, tw + i + k) : hn::Zero(d);
+        pre.store(d, shade.prepare(d, hn::LoadU(d, dx + i + k), hn::LoadU(d, dy + i + k), tw ? &w : nullptr), k);
       }
       for (size_t k = 0; k < count; k += lanes) {
         const size_t at = i + k;
@@ -477,8 +483,9 @@ HWY_INLINE void RunJob(const ListJob& job, const Shade& shade) {
   for (; i + lanes <= n; i += lanes) {
     VI px;
     if constexpr (kTex) {
+      const VF w = tw ? hn::LoadU(d, tw + i) : hn::Zero(d);
       px = shade(d, hn::LoadU(d, dx + i), hn::LoadU(d, dy + i),
-                 TexV{hn::LoadU(d, tr + i), hn::LoadU(d, tg + i), hn::LoadU(d, tb + i)});
+                 TexV{hn::LoadU(d, tr + i), hn::LoadU(d, tg + i), hn::LoadU(d, tb + i)}, tw ? &w : nullptr);
     } else {
       px = shade(d, hn::LoadU(d, dx + i), hn::LoadU(d, dy + i), NoTex{});
     }
@@ -493,8 +500,10 @@ HWY_INLINE void RunJob(const ListJob& job, const Shade& shade) {
     const auto m = hn::FirstN(d, n - i);
     VI px;
     if constexpr (kTex) {
+      const VF w = tw ? hn::MaskedLoad(m, d, tw + i) : hn::Zero(d);
       px = shade(d, hn::MaskedLoad(m, d, dx + i), hn::MaskedLoad(m, d, dy + i),
-                 TexV{hn::MaskedLoad(m, d, tr + i), hn::MaskedLoad(m, d, tg + i), hn::MaskedLoad(m, d, tb + i)});
+                 TexV{hn::MaskedLoad(m, d, tr + i), hn::MaskedLoad(m, d, tg + i), hn::MaskedLoad(m, d, tb + i)},
+                 tw ? &w : nullptr);
     } else {
       px = shade(d, hn::MaskedLoad(m, d, dx + i), hn::MaskedLoad(m, d, dy + i), NoTex{});
     }
@@ -515,8 +524,11 @@ HWY_INLINE void RunJob(const ListJob& job, const Shade& shade) {
       std::memcpy(mr, tr + i, rest * sizeof(float));
       std::memcpy(mg, tg + i, rest * sizeof(float));
       std::memcpy(mb, tb + i, rest * sizeof(float));
+      HWY_ALIGN float mw[kMax] = {};
+      if (tw) std::memcpy(mw, tw + i, rest * sizeof(float));
+      const VF w = hn::Load(d, mw);
       px = shade(d, hn::Load(d, tx), hn::Load(d, ty),
-                 TexV{hn::Load(d, mr), hn::Load(d, mg), hn::Load(d, mb)});
+                 TexV{hn::Load(d, mr), hn::Load(d, mg), hn::Load(d, mb)}, tw ? &w : nullptr);
     } else {
       px = shade(d, hn::Load(d, tx), hn::Load(d, ty), NoTex{});
     }
@@ -849,7 +861,7 @@ void shade_batch(const ShadeBatch& b, const float* dx, const float* dy, int n, u
   const BatchContext c = make_context(*b.tri, lighting, b.mode);
   HWY_DYNAMIC_DISPATCH(ShadeBatchTarget)
   (c, b.mode, b.perspective, lighting.eye_at_infinity,
-   ListJob{dx, dy, size_t(n), rgba, b.tex_r, b.tex_g, b.tex_b});
+   ListJob{dx, dy, size_t(n), rgba, b.tex_r, b.tex_g, b.tex_b, b.tex_r ? b.tex_w : nullptr});
 }
 
 void shade_block(const ShadeBatch& b, int32_t fx, int32_t fy, uint64_t mask, uint8_t* color,

@@ -32,6 +32,11 @@ struct ShadeBatch {
   const float* tex_g = nullptr;
   const float* tex_b = nullptr;
   const float* tex_a = nullptr;
+  // Optional, with tex_r and perspective: each fragment's 1 / (1/w), which
+  // the texture's inputs already took (block_texture_points' TexturePoints::w,
+  // the same operations on the same offsets as the kernels' own), so that
+  // the kernels need not divide again. Null: they divide.
+  const float* tex_w = nullptr;
   // Whether the batch is one colour, and which (constant_colour), worked
   // out at the first block or list shaded with this ShadeBatch and kept
   // for the others: a caller that changes tri, mode or the texture

@@ -33,16 +33,16 @@ struct Expected {
 
 Expected scalar(const float up[3], const float vp[3], const float wp[3], int32_t fx, int32_t fy, bool perspective,
                 uint64_t pass) {
-  float u[kBlockPixels], v[kBlockPixels], dx[kBlockPixels], dy[kBlockPixels];
+  float u[kBlockPixels], v[kBlockPixels], dx[kBlockPixels], dy[kBlockPixels], w[kBlockPixels] = {};
   for (int p = 0; p < kBlockPixels; ++p) {
     dx[p] = float(fx + 256 * (p % kBlockSize)) * (1.0f / 256.0f);
     dy[p] = float(fy + 256 * (p / kBlockSize)) * (1.0f / 256.0f);
     u[p] = plane_at(up, dx[p], dy[p]);
     v[p] = plane_at(vp, dx[p], dy[p]);
     if (perspective) {
-      const float w = 1.0f / plane_at(wp, dx[p], dy[p]);
-      u[p] *= w;
-      v[p] *= w;
+      w[p] = 1.0f / plane_at(wp, dx[p], dy[p]);
+      u[p] *= w[p];
+      v[p] *= w[p];
     }
   }
   Expected e;
@@ -58,6 +58,7 @@ Expected scalar(const float up[3], const float vp[3], const float wp[3], int32_t
     e.pt.dvdx[i] = v[q + 1] - v[q];
     e.pt.dudy[i] = u[q + kBlockSize] - u[q];
     e.pt.dvdy[i] = v[q + kBlockSize] - v[q];
+    e.pt.w[i] = w[p];
   }
   return e;
 }
@@ -105,13 +106,14 @@ TEST(BlockTexturePoints, EqualsTheScalarArithmeticOnEveryTarget) {
       // the entries before it keep their values).
       const int at = int(i % 3) * 61;  // 0, 61, 122: up to kCapacity - 64
       static TexturePoints got;
-      const float* g[8] = {got.dx, got.dy, got.u, got.v, got.dudx, got.dvdx, got.dudy, got.dvdy};
-      for (int a = 0; a < 8; ++a) std::fill_n(const_cast<float*>(g[a]), at, -7.0f);
+      const float* g[9] = {got.dx, got.dy, got.u, got.v, got.dudx, got.dvdx, got.dudy, got.dvdy, got.w};
+      for (int a = 0; a < 9; ++a) std::fill_n(const_cast<float*>(g[a]), at, -7.0f);
       const int n = block_texture_points(c.up, c.vp, c.wp, c.fx, c.fy, c.perspective, c.pass, got, at);
       ASSERT_EQ(n, want.count) << target << " case " << i;
-      const float* w[8] = {want.pt.dx, want.pt.dy, want.pt.u, want.pt.v,
-                           want.pt.dudx, want.pt.dvdx, want.pt.dudy, want.pt.dvdy};
-      for (int a = 0; a < 8; ++a) {
+      const float* w[9] = {want.pt.dx,   want.pt.dy,   want.pt.u,    want.pt.v,   want.pt.dudx,
+                           want.pt.dvdx, want.pt.dudy, want.pt.dvdy, want.pt.w};
+      // (w, the last, only with perspective: else not written.)
+      for (int a = 0; a < (c.perspective ? 9 : 8); ++a) {
         for (int k = 0; k < at; ++k) ASSERT_EQ(g[a][k], -7.0f) << target << " case " << i << " before " << at;
         for (int k = 0; k < n; ++k)
           ASSERT_TRUE(same_bits(g[a][at + k], w[a][k]))

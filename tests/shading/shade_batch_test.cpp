@@ -136,6 +136,7 @@ struct Case {
   Lights lights;
   std::vector<float> dx, dy;  // kMaxStart + kMaxN exact offsets inside the bounding box
   std::vector<float> tex[4];  // kMaxStart + kMaxN base-colour multipliers per channel
+  std::vector<float> w;       // each offset's 1 / (1/w) (ShadeBatch::tex_w)
 };
 
 // A base-colour multiplier: mostly a texel in [0, 1], with the exact 0 and
@@ -184,6 +185,7 @@ std::vector<Case> make_cases(Interpolation interpolation, uint32_t seed, int cou
     for (int i = 0; i < kMaxStart + kMaxN; ++i) {
       c.dx.push_back(float(fx(rng) - c.tri.x[0]) / 256.0f);
       c.dy.push_back(float(fy(rng) - c.tri.y[0]) / 256.0f);
+      c.w.push_back(1.0f / c.tri.inv_w.at(c.dx.back(), c.dy.back()));
     }
     std::mt19937 tex_rng(rng());  // the triangles and offsets stay those of the seed
     for (std::vector<float>& t : c.tex)
@@ -256,6 +258,9 @@ void check_all_targets(Interpolation interpolation, uint32_t seed, bool textured
             b.tex_g = cs.tex[1].data();
             b.tex_b = cs.tex[2].data();
             b.tex_a = c % 2 ? cs.tex[3].data() : nullptr;
+            // Every other case (with perspective) gives the kernels each
+            // fragment's w, as block_texture_points does.
+            if (b.perspective && c % 4 < 2) b.tex_w = cs.w.data();
           }
           shade_scalar(b, cs.dx.data(), cs.dy.data(), kMaxStart + kMaxN, want.data());
           for (const std::string& target : targets) {
@@ -271,6 +276,7 @@ void check_all_targets(Interpolation interpolation, uint32_t seed, bool textured
                 bs.tex_g += start;
                 bs.tex_b += start;
                 if (bs.tex_a) bs.tex_a += start;
+                if (bs.tex_w) bs.tex_w += start;
               }
               shade_batch(bs, cs.dx.data() + start, cs.dy.data() + start, n, got.data());
               compared += n;
