@@ -124,6 +124,17 @@ HWY_INLINE VF FloorExact(DF d, VF x) {
 #endif
 }
 
+// FloorExact of an x that is never -0, the one input where the rounding
+// instruction's floor differs from it: that instruction alone.
+HWY_INLINE VF FloorNotMinusZero(DF d, VF x) {
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_SSE4
+  (void)d;
+  return hn::Floor(x);
+#else
+  return FloorExact(d, x);
+#endif
+}
+
 // detail::reduce_coord.
 HWY_INLINE VF ReduceCoord(DF d, VF u, Wrap mode) {
   VF r;
@@ -391,7 +402,7 @@ struct TapsV {
 HWY_INLINE TapsV LinearTaps(DF d, VF r, VI size, Wrap mode, bool pow2) {
   const DI di;
   const VF x = hn::Sub(hn::Mul(r, hn::ConvertTo(d, size)), hn::Set(d, 0.5f));
-  const VF fx = FloorExact(d, x);
+  const VF fx = FloorNotMinusZero(d, x);  // (a difference is never -0 in round-to-nearest)
   const VI i = hn::ConvertTo(di, fx);
   return {WrapTexel(di, i, size, mode, pow2), WrapTexel(di, hn::Add(i, hn::Set(di, 1)), size, mode, pow2),
           hn::Sub(x, fx)};
@@ -577,7 +588,7 @@ HWY_INLINE void PlanTrilinear(DF d, const BatchTexture& t, VF u, VF v, VF lambda
     PlanBilinear(d, t, Level0(di, t), ru, rv, p.fine, k, vec);
     return;
   }
-  const VF fd = FloorExact(d, lambda);
+  const VF fd = FloorNotMinusZero(d, lambda);  // (IsotropicLambda's lambda: +0 or above)
   const VI level = hn::ConvertTo(di, fd);
   const VF f = hn::Sub(lambda, fd);
   PlanBilinear(d, t, LevelOf(di, t, level), ru, rv, p.fine, k, vec);
