@@ -238,6 +238,18 @@ struct TiledPath::TileState {
   alignas(64) int32_t list_pixel[kListCap];
   alignas(64) TexturePoints pt;
   float r[kListCap], g[kListCap], b[kListCap];  // sampled base colour (no alpha: not read)
+  // The textured list holds the blocks of consecutive records of one
+  // material (raster_tile's flush_textured), sampled as one batch: each
+  // record's part of it (a segment) is shaded with its own triangle, the
+  // record's SetupTriangle, or a copy (tex_built) of one set up on demand
+  // (`built`, which the next record's setup overwrites).
+  struct TexSegment {
+    const SetupTriangle* tri;
+    int start, n;  // its samples on the list
+  };
+  static constexpr int kMaxTexSegments = 32;
+  TexSegment tex_segment[kMaxTexSegments];
+  SetupTriangle tex_built[kMaxTexSegments];
   // MSAA batch shading: where each shading point's colour goes (its pixel's
   // first sample and the samples that passed; SSAA: the sample itself).
   uint8_t* target[kBlockPixels];
@@ -714,6 +726,40 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
     const size_t at = ch.bin_start[size_t(tile)];
     if (at != ch.bin_start[size_t(tile) + 1]) __builtin_prefetch(ch.bin_items.data() + at);
   }
+  // The textured list (TileState::TexSegment): tex_n samples in tex_blocks
+  // blocks from tex_segments records, all of material tex_mat; tex_open:
+  // the last segment is the current record's. Sampled, shaded and written
+  // before any other record writes a colour (the next record of another
+  // material, a tiny one, the tile's end), so that the colours still land
+  // in the records' order.
+  int tex_n = 0, tex_blocks = 0, tex_segments = 0;
+  const MaterialBinding* tex_mat = nullptr;
+  bool tex_open = false;
+  auto flush_textured = [&] {
+    tex_open = false;
+    if (tex_n == 0) return;
+    // (No alpha: the batch shaders do not read it.)
+    sample_batch(*tex_mat->base_color.texture, tex_mat->base_color.sampler, tex_n, ts.pt.u, ts.pt.v, ts.pt.dudx,
+                 ts.pt.dvdx, ts.pt.dudy, ts.pt.dvdy, ts.r, ts.g, ts.b, nullptr);
+    for (int k = 0; k < tex_segments; ++k) {
+      const TileState::TexSegment& seg = ts.tex_segment[k];
+      ShadeBatch tb = batch_of(*seg.tri);
+      tb.tex_r = ts.r + seg.start;
+      tb.tex_g = ts.g + seg.start;
+      tb.tex_b = ts.b + seg.start;
+      tb.tex_w = fc.perspective ? ts.pt.w + seg.start : nullptr;  // (block_texture_points' 1 / (1/w))
+      shade_batch(tb, ts.pt.dx + seg.start, ts.pt.dy + seg.start, seg.n, ts.rgba + seg.start);
+    }
+    // The colours back to their blocks' pixels, in the records' order.
+    int n = 0;
+    for (int k = 0; k < tex_blocks; ++k) {
+      const TileState::ListBlock& lb = ts.list_block[k];
+      n += kernels.expand_rows(&ts.rgba[n], lb.pass, reinterpret_cast<uint32_t*>(color_at(lb.x0, lb.y0)),
+                               size_t(kTileSize));
+    }
+    tex_n = tex_blocks = tex_segments = 0;
+    tex_mat = nullptr;
+  };
   for (const FrontEndChunk& ch : chunks) {
     const BinRecord* it = ch.bin_items.data() + ch.bin_start[size_t(tile)];
     const BinRecord* end = ch.bin_items.data() + ch.bin_start[size_t(tile) + 1];
@@ -728,6 +774,13 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
       }
       const BinRecord& t = *it;
       const MaterialBinding& mat = fc.materials[t.mesh];
+      // A base-colour texture under a built-in shader: uv and derivatives
+      // per sample (uv_frame), then the batch sampler and the batch shader.
+      const bool textured = shade && !mat.alpha_mask && !mat.transparent && can_shade_batch(o.shading) &&
+                            bool(mat.base_color) && mat.needs_uv_derivatives;
+      // The textured list goes on only with another record of its material.
+      tex_open = false;
+      if (tex_n != 0 && (&mat != tex_mat || !textured)) flush_textured();
       // A record that does not shade as a batch writes (or blends) its
       // colour at once: the pixels owned so far are shaded first.
       if (ts.deferred_n != 0 && (mat.alpha_mask || mat.transparent || mat.base_color)) resolve();
@@ -753,6 +806,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
       const int py_lo = std::max<int>(box.min_y, ty0), py_hi = std::min<int>(box.max_y, ty0 + th - 1);
       if ((px_hi - px_lo + 1) * (py_hi - py_lo + 1) <= kTinyPixels) {
         make_edges();
+        flush_textured();  // (it writes its colours at once)
         raster_tiny(ch, t, e, px_lo, py_lo, px_hi, py_hi);
         continue;
       }
@@ -830,11 +884,6 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
       // sample by sample in fragment_after_depth.)
       const bool batch = !mat.alpha_mask && !mat.transparent &&
                          (!shade || (can_shade_batch(o.shading) && !mat.base_color));
-      // A base-colour texture under a built-in shader: uv and derivatives
-      // per sample (uv_frame), then the batch sampler and the batch shader.
-      const bool textured = shade && !mat.alpha_mask && !mat.transparent && can_shade_batch(o.shading) &&
-                            bool(mat.base_color) &&
-                            mat.needs_uv_derivatives;
       const bool kernel_writes = o.depth_write && (batch || textured);
 
       // The full record, read only once a sample is to be shaded.
@@ -845,37 +894,26 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
       int index = -1;  // deferred: t's owner index, once it has one
       bool want_full = shade && (textured || (batch && !deferred)) && has_stored_triangle(t);
       ShadeBatch sb = batch_of(full);
-      // The record's list (TileState): its blocks' pixels are disjoint and
-      // no other record writes them before it is done.
-      int list_n = 0, list_blocks = 0;  // samples, blocks
-      auto flush_list = [&] {
-        if (!textured) {
-          shade_list(sb, list_n);
-        } else {
-          // (No alpha: the batch shaders do not read it.)
-          sample_batch(*mat.base_color.texture, mat.base_color.sampler, list_n, ts.pt.u, ts.pt.v, ts.pt.dudx,
-                       ts.pt.dvdx, ts.pt.dudy, ts.pt.dvdy, ts.r, ts.g, ts.b, nullptr);
-          ShadeBatch tb = sb;
-          tb.constant_state = 0;  // textured: its own answer
-          tb.tex_r = ts.r;
-          tb.tex_g = ts.g;
-          tb.tex_b = ts.b;
-          tb.tex_w = fc.perspective ? ts.pt.w : nullptr;  // (block_texture_points' 1 / (1/w))
-          shade_batch(tb, ts.pt.dx, ts.pt.dy, list_n, ts.rgba);
-          // The colours back to their blocks' pixels.
-          int n = 0;
-          for (int k = 0; k < list_blocks; ++k) {
-            const TileState::ListBlock& lb = ts.list_block[k];
-            n += kernels.expand_rows(&ts.rgba[n], lb.pass, reinterpret_cast<uint32_t*>(color_at(lb.x0, lb.y0)),
-                                     size_t(kTileSize));
-          }
-        }
-        list_n = 0;
-        list_blocks = 0;
+      // The record's untextured list (TileState): its blocks' pixels are
+      // disjoint and no other record writes them before it is done.
+      int list_n = 0;  // samples
+      // A textured block's samples go on the textured list (flush_textured),
+      // in the record's segment: open_segment before the points are
+      // written (it may flush the list), add_block after.
+      auto open_segment = [&] {
+        if (tex_n > TileState::kListCap - kBlockPixels) flush_textured();
+        if (tex_open) return;
+        if (tex_segments == TileState::kMaxTexSegments) flush_textured();
+        const SetupTriangle* tri = &full;
+        if (tri == &ts.built) tri = &(ts.tex_built[tex_segments] = ts.built);
+        ts.tex_segment[tex_segments++] = TileState::TexSegment{tri, tex_n, 0};
+        tex_mat = &mat;
+        tex_open = true;
       };
       auto add_block = [&](int x0, int y0, uint64_t pass, int count) {
-        ts.list_block[list_blocks++] = TileState::ListBlock{pass, x0, y0};
-        list_n += count;
+        ts.list_block[tex_blocks++] = TileState::ListBlock{pass, x0, y0};
+        ts.tex_segment[tex_segments - 1].n += count;
+        tex_n += count;
       };
 
       // Each edge at the blocks' top-left pixels, stepped block by block
@@ -978,9 +1016,9 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
             batch_block(sb, args.fx, args.fy, pass, passed, x0, y0, list_n);  // (the list: flush_list at the end)
           } else if (textured) {
             write_ids(x0, y0, pass, t.id);
-            if (list_n > TileState::kListCap - kBlockPixels) flush_list();
+            open_segment();
             const int n = block_texture_points(&full.var[kVarUv].v0, &full.var[kVarUv + 1].v0, &full.inv_w.v0,
-                                               args.fx, args.fy, fc.perspective, pass, ts.pt, list_n);
+                                               args.fx, args.fy, fc.perspective, pass, ts.pt, tex_n);
             add_block(x0, y0, pass, n);
             if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
               for (uint64_t m = pass; m; m &= m - 1) {
@@ -1006,10 +1044,11 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
           }
         }
       }
-      if (list_n) flush_list();
+      if (list_n) shade_list(sb, list_n);
     }
   }
 
+  flush_textured();
   resolve();
   // The colour, depths and depth and id AOVs go to the framebuffer when
   // this thread has taken its next tile (write_out).

@@ -58,7 +58,7 @@ void block_reciprocal(float v0, float dvdx, float dvdy, int32_t fx, int32_t fy, 
 // Room for the points of several blocks (a list of them, one block after
 // another).
 struct TexturePoints {
-  static constexpr int kCapacity = 4 * kBlockPixels;
+  static constexpr int kCapacity = 8 * kBlockPixels;
   float dx[kCapacity], dy[kCapacity];  // offsets from snapped vertex 0, pixels
   float u[kCapacity], v[kCapacity];    // uv at the pixel centre
   // uv_frame's quad differences (the block is 8-aligned, so each 2x2 quad

@@ -1281,6 +1281,104 @@ TEST(FastPathTextures, BaseColourTextureEveryFilter) {
   }
 }
 
+// The textured list runs on over consecutive records of one material
+// (raster_tile's flush_textured): their colours must still land in the
+// records' order, each record shaded with its own triangle. A floor folded
+// over itself (one indexed mesh, so set up on demand: each record's
+// triangle is rebuilt into one slot that the next overwrites), its second
+// half above the first and drawn after it, so that its records overwrite
+// earlier ones of the same list; a textured soup whose tiny triangles
+// (which shade at once) come between its other ones, followed by a soup of
+// another texture (its list must not join the first's) and an untextured
+// one.
+TEST(FastPathTextures, ConsecutiveTexturedRecordsKeepTheirOrder) {
+  // The folded floor, under floor_camera().
+  Scene floors;
+  floors.textures.push_back(make_random_texture(16, 16, 23, ColorSpace::kSrgb));
+  Mesh floor = make_floor(16, 1.0f, 1.7f);
+  const Mesh upper = make_floor(12, 1.1f, 0.9f);
+  const uint32_t base = uint32_t(floor.positions.size());
+  for (size_t v = 0; v < upper.positions.size(); ++v) {
+    floor.positions.push_back(upper.positions[v] + glm::vec3(0.4f, 0.35f, -0.3f));
+    floor.normals.push_back(upper.normals[v]);
+    floor.uvs.push_back(upper.uvs[v]);
+    floor.tangents.push_back(upper.tangents[v]);
+  }
+  for (uint32_t i : upper.indices) floor.indices.push_back(base + i);
+  floor.material.base_color_texture.texture = 0;
+  floors.meshes.push_back(std::move(floor));
+  // The soups, under soup_camera(): small and tiny triangles of one mesh,
+  // alternating (vertex colours and uvs), then a soup of another textured
+  // material, then an untextured one.
+  Scene soups;
+  soups.textures.push_back(make_random_texture(16, 16, 25, ColorSpace::kSrgb));
+  soups.textures.push_back(make_random_texture(8, 8, 24, ColorSpace::kSrgb));
+  const Mesh small = test::make_soup(SoupKind::kSmall, 3000, 77);
+  const Mesh tiny = test::make_soup(SoupKind::kTiny, 3000, 76);
+  Mesh soup;
+  for (size_t t = 0; t < small.triangle_count() + tiny.triangle_count(); ++t) {
+    const Mesh& from = t % 2 ? tiny : small;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = from.indices[3 * (t / 2) + size_t(k)];
+      soup.indices.push_back(uint32_t(soup.positions.size()));
+      soup.positions.push_back(from.positions[v]);
+      soup.colors.push_back(from.colors[v]);
+      soup.uvs.push_back(from.uvs[v]);
+    }
+  }
+  soup.material.base_color_texture.texture = 0;
+  Mesh other = test::make_soup(SoupKind::kSmall, 800, 79);
+  other.material.base_color_texture.texture = 1;
+  other.material.base_color = glm::vec4(0.5f, 0.9f, 0.7f, 1.0f);
+  Mesh plain = test::make_soup(SoupKind::kSmall, 800, 78);
+  // Each triangle moved to a quarter of its distance from the view axis, its
+  // size kept: the soups overlap.
+  for (Mesh* m : {&soup, &plain, &other}) {
+    for (size_t t = 0; t + 2 < m->positions.size(); t += 3) {
+      const glm::vec3 c = (m->positions[t] + m->positions[t + 1] + m->positions[t + 2]) / 3.0f;
+      const glm::vec3 shift(-c.x * 0.75f, -c.y * 0.75f, 0.0f);
+      for (size_t k = 0; k < 3; ++k) m->positions[t + k] += shift;
+    }
+  }
+  soups.meshes.push_back(std::move(soup));
+  soups.meshes.push_back(std::move(other));
+  soups.meshes.push_back(std::move(plain));
+
+  struct Case {
+    const Scene* scene;
+    Camera camera;
+    const char* name;
+    int width, height;
+  };
+  for (const Case& c : {Case{&floors, floor_camera(), "folded floor", 320, 200},
+                        Case{&soups, test::soup_camera(), "soups", 960, 540}}) {
+    for (const Shading shading : {Shading::kUnlit, Shading::kBlinn}) {
+      for (const uint32_t aovs : {0u, uint32_t(kAovId)}) {
+        RenderOptions o = sized(c.width, c.height, aovs);
+        o.shading = shading;
+        const std::string label = std::string(c.name) + (shading == Shading::kBlinn ? " blinn" : " unlit") +
+                                  (aovs ? " with ids" : " without aovs");
+        const Reference ref = check_fast_path(*c.scene, c.camera, o, label);
+        ASSERT_TRUE(ref.ok) << label;
+        EXPECT_GT(distinct_colors(ref.fb), size_t(500)) << label;
+        // Not vacuous: the records overlap (more fragments than covered
+        // pixels), and the fast path set the floor up on demand.
+        if (aovs) {
+          EXPECT_GT(ref.stats.fragments, covered_pixels(ref.fb) + 5000) << label;
+        }
+        if (c.scene == &floors) {
+          Renderer fast;
+          Framebuffer fb;
+          o.path = RenderPath::kFast;
+          const Result<RenderStats> r = fast.render(*c.scene, c.camera, o, fb);
+          ASSERT_TRUE(r) << label;
+          EXPECT_GT(r.value().setups_on_demand, 100u) << label;
+        }
+      }
+    }
+  }
+}
+
 // Every PBR texture slot, with tangents (normal mapping), and the wrap modes.
 TEST(FastPathTextures, PbrMaterialWithEveryTexture) {
   Scene scene;
