@@ -241,22 +241,26 @@ struct TiledPath::TileState {
   // The textured list holds the blocks of consecutive records of one
   // material (raster_tile's flush_textured), sampled as one batch: each
   // record's part of it (a segment) is shaded with its own triangle, the
-  // record's SetupTriangle, or a copy (tex_built) of one set up on demand
-  // (`built`, which the next record's setup overwrites).
+  // record's SetupTriangle, or, for one set up on demand, its slot of
+  // `built`, which the segment keeps (see built).
   struct TexSegment {
     const SetupTriangle* tri;
     int start, n;  // its samples on the list
   };
   static constexpr int kMaxTexSegments = 32;
   TexSegment tex_segment[kMaxTexSegments];
-  SetupTriangle tex_built[kMaxTexSegments];
   // MSAA batch shading: where each shading point's colour goes (its pixel's
   // first sample and the samples that passed; SSAA: the sample itself).
   uint8_t* target[kBlockPixels];
   uint32_t target_samples[kBlockPixels];
   // The SetupTriangle of the record being drawn, when it is kept for setup
-  // on demand (built once a sample of it passes the depth test).
-  SetupTriangle built;
+  // on demand (built once a sample of it passes the depth test), in slot
+  // built_at of a ring. A textured segment keeps its record's slot, and the
+  // next record builds into the next one: the segments since the last
+  // flush hold at most kMaxTexSegments slots, so the slot built into is
+  // never one of theirs (no copy of the 320 bytes a record).
+  SetupTriangle built[kMaxTexSegments + 1];
+  int built_at = 0;
   // Deferred shading (raster_tile's `defer`): a batch-shaded record's
   // samples that pass the depth test take their pixels (owner: an index
   // into deferred[], where `owned` has the pixel's bit), and the tile's
@@ -522,13 +526,13 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
     return sb;
   };
   // Record t's SetupTriangle: its chunk's, or, kept for setup on demand,
-  // ts.built, which `build` fills the first time a sample passes.
+  // its slot of ts.built, which `build` fills the first time a sample passes.
   auto full_of = [&](const FrontEndChunk& ch, const BinRecord& t) -> const SetupTriangle& {
-    return t.index == kSetupOnDemand ? ts.built : full_triangle(ch, t);
+    return t.index == kSetupOnDemand ? ts.built[ts.built_at] : full_triangle(ch, t);
   };
   auto build = [&](const BinRecord& t, bool& built) {
     if (built) return;
-    front_end.setup_on_demand(t, ts.built);
+    front_end.setup_on_demand(t, ts.built[ts.built_at]);
     built = true;
     ++counters.setups;
   };
@@ -904,9 +908,9 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
         if (tex_n > TileState::kListCap - kBlockPixels) flush_textured();
         if (tex_open) return;
         if (tex_segments == TileState::kMaxTexSegments) flush_textured();
-        const SetupTriangle* tri = &full;
-        if (tri == &ts.built) tri = &(ts.tex_built[tex_segments] = ts.built);
-        ts.tex_segment[tex_segments++] = TileState::TexSegment{tri, tex_n, 0};
+        // (Set up on demand: the segment keeps the record's slot.)
+        if (&full == &ts.built[ts.built_at]) ts.built_at = (ts.built_at + 1) % (TileState::kMaxTexSegments + 1);
+        ts.tex_segment[tex_segments++] = TileState::TexSegment{&full, tex_n, 0};
         tex_mat = &mat;
         tex_open = true;
       };
