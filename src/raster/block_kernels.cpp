@@ -293,9 +293,13 @@ int BlockTexturePoints(const float* up, const float* vp, const float* wp, int32_
   const auto scale = hn::Set(df, 1.0f / 256.0f);
   const auto one = hn::Set(df, 1.0f);
   const auto fx = hn::Set(di, pfx), fy = hn::Set(di, pfy), step = hn::Set(di, 256);
-  // Offsets and uv at every pixel centre (the quads' helper pixels included).
+  // Offsets and uv at every pixel centre (the quads' helper pixels
+  // included) of the pairs of rows that hold a passing pixel: a quad lies
+  // in one pair, and the loop below reads no other (most blocks of a
+  // small triangle's edges leave some pairs empty).
   HWY_ALIGN float bdx[kBlockPixels], bdy[kBlockPixels], bu[kBlockPixels], bv[kBlockPixels], bw[kBlockPixels];
   for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
+    if (((pass >> (v & ~size_t{2 * kBlockSize - 1})) & 0xFFFF) == 0) continue;
     const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(hn::Load(di, kLanes.column + v), step))), scale);
     const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(hn::Load(di, kLanes.row + v), step))), scale);
     hn::Store(dx, df, bdx + v);
