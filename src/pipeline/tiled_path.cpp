@@ -1017,7 +1017,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
               }
             }
             if (!shade) continue;
-            batch_block(sb, args.fx, args.fy, pass, passed, x0, y0, list_n);  // (the list: flush_list at the end)
+            batch_block(sb, args.fx, args.fy, pass, passed, x0, y0, list_n);  // (the list: shade_list at the end)
           } else if (textured) {
             write_ids(x0, y0, pass, t.id);
             open_segment();
