@@ -34,6 +34,7 @@ catmull_add_tests(camera)
 catmull_add_tests(texture)
 catmull_add_tests(frame)
 catmull_add_tests(pipeline)
+catmull_add_tests(threading)
 add_dependencies(catmull_test_support catmull_cli)
 
 # The llvmpipe reference peer: OpenGL through EGL, surfaceless. Not under the

@@ -2,8 +2,18 @@
 // once each, on the calling thread and the workers, and returns when all
 // have finished. Workers live as long as the pool: nothing is allocated per
 // call. One run() at a time (the Renderer that owns the pool serialises).
+//
+// A frame is several run() calls in a row (vertex stage, setup and
+// binning, raster) with little between them, so a worker that has finished
+// its part, and the caller waiting for the others, first spin for a short
+// while (kSpin) on the pool's atomics and only then sleep on the condition
+// variables. A sleeping thread's wake-up is a system call on one side and
+// a reschedule on the other; on a virtual machine whose idle vCPU the host
+// has taken back, measured at 0.1 to 3.6 ms a call (docs/PERFORMANCE.md).
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <type_traits>
 #include <mutex>
@@ -14,6 +24,10 @@ namespace catmull::detail {
 
 class ThreadPool {
  public:
+  // How long a thread spins before it sleeps: longer than the gaps between
+  // a frame's run() calls, short enough that an idle pool costs little.
+  static constexpr std::chrono::microseconds kSpin{500};
+
   ThreadPool() = default;
   ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;
@@ -37,16 +51,18 @@ class ThreadPool {
     void operator()(int k) const { call(fn, k); }
   };
   void run_job(int n, Job job);
-  void worker_main(int index);
+  void worker_main(int index, unsigned seen);
 
   std::vector<std::thread> workers_;
   std::mutex mutex_;
   std::condition_variable start_cv_, done_cv_;
+  // Written under mutex_; generation_ and stop_ are also read by the
+  // spinning workers, pending_ by the spinning caller.
   Job job_;
   int job_count_ = 0;
-  int pending_ = 0;
-  unsigned generation_ = 0;
-  bool stop_ = false;
+  std::atomic<int> pending_{0};
+  std::atomic<unsigned> generation_{0};
+  std::atomic<bool> stop_{false};
 };
 
 }  // namespace catmull::detail

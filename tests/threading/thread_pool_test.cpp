@@ -1,0 +1,100 @@
+// ThreadPool: run(n, fn) calls each fn(k) exactly once and returns after
+// all of them, whether its workers are still spinning from the last run()
+// or asleep, and a pool grown between runs gives its new workers only the
+// runs that come after.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <thread>
+#include <vector>
+
+#include "threading/pool.h"
+
+namespace catmull::detail {
+namespace {
+
+constexpr int kMaxThreads = 6;
+
+// fn(k) for one run: counts each k's calls, and writes a plain (non-atomic)
+// slot that the caller reads after run() returns.
+struct Counts {
+  std::array<std::atomic<int>, kMaxThreads> calls{};
+  std::array<int, kMaxThreads> value{};
+};
+
+void run_and_check(ThreadPool& pool, int n, int round) {
+  Counts c;
+  pool.run(n, [&](int k) {
+    ASSERT_GE(k, 0);
+    ASSERT_LT(k, n);
+    c.calls[size_t(k)].fetch_add(1);
+    c.value[size_t(k)] = round * 100 + k;
+  });
+  for (int k = 0; k < kMaxThreads; ++k) {
+    EXPECT_EQ(c.calls[size_t(k)].load(), k < n ? 1 : 0) << "k " << k << " n " << n << " round " << round;
+    if (k < n) {
+      EXPECT_EQ(c.value[size_t(k)], round * 100 + k) << "k " << k << " round " << round;
+    }
+  }
+}
+
+TEST(ThreadPool, BackToBackRunsCallEachIndexOnce) {
+  // Runs in quick succession: the workers take them while still spinning.
+  ThreadPool pool;
+  pool.ensure(4);
+  for (int round = 0; round < 3000; ++round) run_and_check(pool, 1 + round % 4, round);
+}
+
+TEST(ThreadPool, RunsAfterTheWorkersSleptCallEachIndexOnce) {
+  // Gaps longer than the spin: every run wakes sleeping workers (and the
+  // caller, waiting for a worker that sleeps in its fn, sleeps too).
+  ThreadPool pool;
+  pool.ensure(3);
+  for (int round = 0; round < 12; ++round) {
+    std::this_thread::sleep_for(ThreadPool::kSpin * 4);
+    Counts c;
+    pool.run(3, [&](int k) {
+      if (k == 2) std::this_thread::sleep_for(ThreadPool::kSpin * 3);
+      c.calls[size_t(k)].fetch_add(1);
+      c.value[size_t(k)] = round;
+    });
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(c.calls[size_t(k)].load(), 1) << "k " << k << " round " << round;
+      EXPECT_EQ(c.value[size_t(k)], round) << "k " << k << " round " << round;
+    }
+  }
+}
+
+TEST(ThreadPool, WorkersAddedBetweenRunsTakeOnlyLaterRuns) {
+  ThreadPool pool;
+  int round = 0;
+  for (int threads = 1; threads <= kMaxThreads; ++threads) {
+    // ensure() alone, then runs of the old and the new size, at once and
+    // after a sleep: a new worker must not rerun the last run's job.
+    pool.ensure(threads);
+    run_and_check(pool, std::max(1, threads - 1), round++);
+    run_and_check(pool, threads, round++);
+    std::this_thread::sleep_for(ThreadPool::kSpin * 2);
+    run_and_check(pool, threads, round++);
+  }
+  // Growing inside run() (run's own ensure), straight after another run.
+  ThreadPool grown;
+  for (int n = 1; n <= kMaxThreads; ++n) run_and_check(grown, n, round++);
+}
+
+TEST(ThreadPool, DestroysWhileWorkersSpinOrSleep) {
+  for (int sleeping = 0; sleeping < 2; ++sleeping) {
+    for (int i = 0; i < 20; ++i) {
+      ThreadPool pool;
+      std::atomic<int> calls{0};
+      pool.run(3, [&](int) { calls.fetch_add(1); });
+      EXPECT_EQ(calls.load(), 3);
+      if (sleeping) std::this_thread::sleep_for(ThreadPool::kSpin * 2);
+    }  // (the destructor joins the workers: a hang here never ends the test)
+  }
+}
+
+}  // namespace
+}  // namespace catmull::detail
