@@ -497,6 +497,7 @@ void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, std::ve
           process(i, m, vertices_, slot);
         }
       }
+      stats.triangles_clipped += counts.outside;
       stats.triangles_culled += counts.culled;
       stats.triangles_degenerate += counts.degenerate;
       stats.triangles_empty += counts.empty;

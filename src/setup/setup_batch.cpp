@@ -40,10 +40,19 @@ namespace hn = hwy::HWY_NAMESPACE;
 // each triangle's OR of its corners' outcodes (a consecutive group's three
 // vector loads each, else gathered one corner at a time); a flagged
 // triangle's corners are zero.
+// outside: 1 where the triangle is wholly outside one clip plane (its
+// corners' outcodes share a plane bit) and every corner is finite: the
+// scalar front end's kOutside, decided here.
 template <class D>
 struct Corners {
-  hn::Vec<D> x[3], y[3], flag;
+  hn::Vec<D> x[3], y[3], flag, outside;
 };
+
+// Whether corners with outcodes a, b, c make a triangle the scalar front
+// end drops as wholly outside (after its non-finite test).
+HWY_INLINE int32_t wholly_outside(uint8_t a, uint8_t b, uint8_t c) {
+  return ((a | b | c) & kOutcodeNonFinite) == 0 && (a & b & c & kOutcodePlanes) != 0;
+}
 
 // A corner outside, not finite or not snapped (outcode != 0) is the
 // scalar front end's; its x and y are unspecified: zeroed, to keep the
@@ -60,14 +69,18 @@ HWY_INLINE void load_corners(D di, const TriageJob& job, bool consecutive, uint3
   constexpr size_t kMax = HWY_MAX_BYTES / sizeof(int32_t);
   const size_t lanes = hn::Lanes(di);
   const VertexSlots& vs = job.vertices;
-  alignas(64) int32_t vx[3][kMax], vy[3][kMax], flag[kMax];
+  alignas(64) int32_t vx[3][kMax], vy[3][kMax], flag[kMax], outside[kMax];
   if (consecutive && count == lanes) {
     const uint64_t v = job.vertex_base + i0 + 3 * first;
     hn::LoadInterleaved3(di, vs.x + v, c.x[0], c.x[1], c.x[2]);
     hn::LoadInterleaved3(di, vs.y + v, c.y[0], c.y[1], c.y[2]);
     const uint8_t* oc = vs.outcode + v;
-    for (size_t i = 0; i < lanes; ++i) flag[i] = oc[3 * i] | oc[3 * i + 1] | oc[3 * i + 2];
+    for (size_t i = 0; i < lanes; ++i) {
+      flag[i] = oc[3 * i] | oc[3 * i + 1] | oc[3 * i + 2];
+      outside[i] = wholly_outside(oc[3 * i], oc[3 * i + 1], oc[3 * i + 2]);
+    }
     c.flag = hn::Load(di, flag);
+    c.outside = hn::Load(di, outside);
     zero_flagged(di, c);
     return;
   }
@@ -75,20 +88,23 @@ HWY_INLINE void load_corners(D di, const TriageJob& job, bool consecutive, uint3
     if (i >= count) {
       for (int k = 0; k < 3; ++k) vx[k][i] = vy[k][i] = 0;
       flag[i] = 1;  // past the end: handled by nobody (masked off by the caller)
+      outside[i] = 0;
       continue;
     }
     const uint32_t* idx = job.indices + 3 * (first + i);
-    uint32_t any = 0;
+    uint8_t oc[3];
     for (int k = 0; k < 3; ++k) {
       const uint64_t g = job.vertex_base + idx[k];
-      any |= vs.outcode[g];
+      oc[k] = vs.outcode[g];
       vx[k][i] = vs.x[g];
       vy[k][i] = vs.y[g];
     }
-    flag[i] = int32_t(any);
+    flag[i] = int32_t(oc[0] | oc[1] | oc[2]);
+    outside[i] = wholly_outside(oc[0], oc[1], oc[2]);
   }
   for (int k = 0; k < 3; ++k) c.x[k] = hn::Load(di, vx[k]), c.y[k] = hn::Load(di, vy[k]);
   c.flag = hn::Load(di, flag);
+  c.outside = hn::Load(di, outside);
   zero_flagged(di, c);
 }
 
@@ -141,13 +157,16 @@ HWY_INLINE Orientation<D> orientation(D d, hn::Vec<D> area2, CullMode cull) {
 // order: degenerate, culled, empty, kept (flagged lanes: not decided here).
 // Counts the decided ones; returns the bits of the others.
 template <class D, class M>
-HWY_INLINE uint64_t outcomes(D d, M flagged, M degenerate, M culled, M empty, size_t count, TriageCounts& counts) {
+HWY_INLINE uint64_t outcomes(D d, M flagged, M outside, M degenerate, M culled, M empty, size_t count,
+                             TriageCounts& counts) {
   const auto valid = hn::Not(flagged);
   const auto is_degenerate = hn::And(valid, degenerate);
   const auto is_culled = hn::AndNot(degenerate, hn::And(valid, culled));  // (culled excludes area2 == 0 anyway)
   const auto is_empty = hn::AndNot(degenerate, hn::AndNot(culled, hn::And(valid, empty)));
-  const auto decided = hn::Or(is_degenerate, hn::Or(is_culled, is_empty));
+  // (outside lanes are flagged: none of the above)
+  const auto decided = hn::Or(outside, hn::Or(is_degenerate, hn::Or(is_culled, is_empty)));
   const uint64_t live = count >= 64 ? ~uint64_t{0} : (uint64_t{1} << count) - 1;
+  counts.outside += uint64_t(__builtin_popcountll(mask_bits(d, outside) & live));
   counts.degenerate += uint64_t(__builtin_popcountll(mask_bits(d, is_degenerate) & live));
   counts.culled += uint64_t(__builtin_popcountll(mask_bits(d, is_culled) & live));
   counts.empty += uint64_t(__builtin_popcountll(mask_bits(d, is_empty) & live));
@@ -220,7 +239,9 @@ uint64_t TriageDouble(const TriageJob& job, bool consecutive, uint32_t i0, size_
       }
       empty = hn::Or(empty, hn::AndNot(to_imask(covered), tiny));
     }
-    scalar |= outcomes(dd, to_dmask(flagged_i), degenerate, culled, to_dmask(empty), count, *job.counts) << first;
+    scalar |= outcomes(dd, to_dmask(flagged_i), to_dmask(hn::Ne(c.outside, izero)), degenerate, culled,
+                       to_dmask(empty), count, *job.counts)
+              << first;
   }
   return scalar;
 }
@@ -317,7 +338,7 @@ uint64_t TriageTriangles(const TriageJob& job) {
       }
       empty = hn::Or(empty, hn::AndNot(covered, tiny));
     }
-    scalar |= outcomes(di, flagged, degenerate, culled, empty, count, *job.counts) << first;
+    scalar |= outcomes(di, flagged, hn::Ne(c.outside, izero), degenerate, culled, empty, count, *job.counts) << first;
   }
   return scalar;
 }

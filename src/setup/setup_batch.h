@@ -16,6 +16,7 @@
 namespace catmull::detail {
 
 struct TriageCounts {
+  uint64_t outside = 0;     // wholly outside a clip plane (clip_triangle's kOutside: counted as clipped)
   uint64_t culled = 0;      // setup_geometry would return kCulled
   uint64_t degenerate = 0;  // kDegenerate (zero area after snapping)
   uint64_t empty = 0;       // kEmpty (covers no sample)
@@ -25,9 +26,10 @@ struct TriageCounts {
 // into `vertices` (as the front end's vertex stage left them). Bit t of the
 // result is set when the front end must process triangle t one by one: a
 // corner outside a clip plane, not finite or not snapped (outcode != 0),
-// or a triangle setup_geometry keeps. The others are culled, degenerate or
-// empty, counted into `counts`, exactly as setup_geometry decides them
-// with `params`.
+// or a triangle setup_geometry keeps. The others are wholly outside one
+// clip plane (with every corner finite: the scalar front end's kOutside),
+// culled, degenerate or empty, counted into `counts`, exactly as the
+// scalar front end and setup_geometry decide them with `params`.
 uint64_t triage_triangles(const uint32_t* indices, size_t n, uint64_t vertex_base, const VertexSlots& vertices,
                           const SetupParams& params, TriageCounts& counts);
 
