@@ -7,6 +7,10 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -16,6 +20,34 @@ namespace catmull::detail {
 namespace {
 
 constexpr int kMaxThreads = 6;
+
+// A pool that loses a wake-up hangs its caller: each test runs under a
+// watchdog that ends the program with an error after a minute (each takes
+// well under a second), so that ctest reports a failure, not a hang.
+class Watchdog {
+ public:
+  Watchdog() : thread_([this] {
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (!cv_.wait_for(lock, std::chrono::seconds(60), [this] { return done_; })) {
+        std::fprintf(stderr, "thread_pool_test: a run() did not return within 60 s (a lost wake-up?)\n");
+        std::_Exit(1);
+      }
+    }) {}
+  ~Watchdog() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+    }
+    cv_.notify_one();
+    thread_.join();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool done_ = false;
+  std::thread thread_;
+};
 
 // fn(k) for one run: counts each k's calls, and writes a plain (non-atomic)
 // slot that the caller reads after run() returns.
@@ -41,6 +73,7 @@ void run_and_check(ThreadPool& pool, int n, int round) {
 }
 
 TEST(ThreadPool, BackToBackRunsCallEachIndexOnce) {
+  Watchdog watchdog;
   // Runs in quick succession: the workers take them while still spinning.
   ThreadPool pool;
   pool.ensure(4);
@@ -48,6 +81,7 @@ TEST(ThreadPool, BackToBackRunsCallEachIndexOnce) {
 }
 
 TEST(ThreadPool, RunsAfterTheWorkersSleptCallEachIndexOnce) {
+  Watchdog watchdog;
   // Gaps longer than the spin: every run wakes sleeping workers (and the
   // caller, waiting for a worker that sleeps in its fn, sleeps too).
   ThreadPool pool;
@@ -68,6 +102,7 @@ TEST(ThreadPool, RunsAfterTheWorkersSleptCallEachIndexOnce) {
 }
 
 TEST(ThreadPool, WorkersAddedBetweenRunsTakeOnlyLaterRuns) {
+  Watchdog watchdog;
   ThreadPool pool;
   int round = 0;
   for (int threads = 1; threads <= kMaxThreads; ++threads) {
@@ -85,6 +120,7 @@ TEST(ThreadPool, WorkersAddedBetweenRunsTakeOnlyLaterRuns) {
 }
 
 TEST(ThreadPool, DestroysWhileWorkersSpinOrSleep) {
+  Watchdog watchdog;
   for (int sleeping = 0; sleeping < 2; ++sleeping) {
     for (int i = 0; i < 20; ++i) {
       ThreadPool pool;
