@@ -114,7 +114,11 @@ struct RenderOptions {
   // makes the z-buffer store (1 - z_ndc) / 2 and test GREATER, kStandard
   // (z_ndc + 1) / 2 and LESS; the depth AOV holds (z_ndc + 1) / 2 in both.
   bool ndc = false;
-  int threads = 0;  // 0: all cores. The image never depends on it.
+  // 0: all cores. The image never depends on it. The Renderer keeps
+  // threads - 1 workers; after each of a frame's parallel steps they spin
+  // for up to 0.5 ms before they sleep (a sleeping thread is slow to wake),
+  // so a frame costs that much more CPU time, not wall time.
+  int threads = 0;
   std::vector<Light> lights = default_lights();  // kPbr only
   // Overrides every material sampler's filter when set (--filter).
   std::optional<TextureFilter> texture_filter;
