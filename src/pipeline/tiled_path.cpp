@@ -290,6 +290,12 @@ struct TiledPath::TileState {
   };
   int32_t part_head[kMaxDeferred];
   Part parts[kTileSize * kTileSize];  // at most one a pixel
+  // resolve's owners under the headlight Blinn-Phong (shade_owners_serves):
+  // their sparse samples on one list (list_dx, list_dy, list_pixel), each
+  // with its owner's column of owner_table (list_owner), shaded in one
+  // call, the vectors full across owners.
+  alignas(64) int32_t list_owner[kListCap];
+  OwnerTable owner_table;
   // raster_tile's last tile, whose colour and depths (color, z) are still
   // to be written to *pending_fb (write_out): -1 when none. Deferred until
   // the thread has claimed its next tile, because the claim (an atomic
@@ -599,24 +605,56 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
         rest &= ~mask;
       }
     }
+    // Under the headlight Blinn-Phong, one list for all owners
+    // (shade_owners): list_n samples, of the owners in owner_table.
+    const bool one_list = shade_owners_serves(batch_of(ts.built[0]));
+    int shared_n = 0;
+    ts.owner_table.count = 0;
+    auto shade_shared = [&] {
+      if (shared_n) {
+        shade_owners(batch_of(ts.built[0]), ts.owner_table, ts.list_owner, ts.list_dx, ts.list_dy, shared_n,
+                     ts.list_rgba);
+        for (int k = 0; k < shared_n; ++k) std::memcpy(ts.color + 4 * size_t(ts.list_pixel[k]), &ts.list_rgba[k], 4);
+      }
+      shared_n = 0;
+      ts.owner_table.count = 0;
+    };
     for (int i = 0; i < n; ++i) {
       if (ts.head[i] < 0 && ts.part_head[i] < 0) continue;
       const BinRecord& t = *ts.deferred[i].rec;
       bool built = t.index != kSetupOnDemand;
       build(t, built);
-      const ShadeBatch sb = batch_of(full_of(*ts.deferred[i].ch, t));
+      const SetupTriangle& full = full_of(*ts.deferred[i].ch, t);
+      const ShadeBatch sb = batch_of(full);
       int list_n = 0;
+      int column = -1;  // one_list: the owner's column of owner_table, once it has one
       auto shade_part = [&](int b, uint64_t pass) {
         const int count = bit_count(pass);
         counters.deferred_skipped -= uint64_t(count);
         const int x0 = tx0 + b % kTileBlocks * kBlockSize, y0 = ty0 + b / kTileBlocks * kBlockSize;
-        batch_block(sb, int32_t(sample_fixed(x0) - t.x[0]), int32_t(sample_fixed(y0) - t.y[0]), pass, count, x0, y0,
-                    list_n);
+        const int32_t fx = int32_t(sample_fixed(x0) - t.x[0]), fy = int32_t(sample_fixed(y0) - t.y[0]);
+        if (!one_list || count > kBlockPixels / 2) {
+          batch_block(sb, fx, fy, pass, count, x0, y0, list_n);
+          return;
+        }
+        // (A full list or table is shaded first; the owner then takes a
+        // column of the emptied table.)
+        if (shared_n > TileState::kListCap - kBlockPixels ||
+            (column < 0 && ts.owner_table.count == OwnerTable::kCapacity)) {
+          shade_shared();
+          column = -1;
+        }
+        if (column < 0) column = add_owner(ts.owner_table, full);
+        const int got = kernels.points(fx, fy, int32_t(tile_index(x0, y0)), kTileSize, pass, ts.list_dx + shared_n,
+                                       ts.list_dy + shared_n, ts.list_pixel + shared_n);
+        std::fill_n(ts.list_owner + shared_n, got, column);
+        shared_n += got;
       };
       for (int b = ts.head[i]; b >= 0; b = ts.next_block[b]) shade_part(b, ts.owned[b]);
       for (int k = ts.part_head[i]; k >= 0; k = ts.parts[k].next) shade_part(ts.parts[k].block, ts.parts[k].mask);
       if (list_n) shade_list(sb, list_n);
     }
+    shade_shared();
     std::fill(std::begin(ts.owned), std::end(ts.owned), uint64_t{0});
     ts.deferred_n = 0;
   };

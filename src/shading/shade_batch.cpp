@@ -89,6 +89,15 @@ enum class BatchKind { kColor, kBlinn, kPhong, kNormal };
 
 // Where a kernel loop gets its fragment offsets and puts their colours: the
 // compacted lists of shade_batch, or an 8x8 block of shade_block.
+// shade_owners: fragments of the table's triangles (OwnerTable).
+struct OwnersJob {
+  const OwnerTable* table;
+  const int32_t* owner;
+  const float* dx;
+  const float* dy;
+  size_t n;
+  uint32_t* rgba;
+};
 struct ListJob {
   const float* dx;
   const float* dy;
@@ -699,6 +708,112 @@ void ShadeMode(const BatchContext& c, Shading mode, bool perspective, bool eye_a
   }
 }
 
+// shade_owners: the Blinn kernel (perspective, finite eye) with each lane's
+// triangle values from the table's columns, by a permutation of the Lanes
+// columns from the vector's first lane's triangle (the list's triangles
+// are consecutive, so a vector's lie within them). The operations are
+// ShadeVector's for kBlinn, lane by lane: a constant normal or colour
+// goes through the same formulas (its plane is (value, 0, 0), read as it
+// is), and the constant normal's n.l, sqrt(n.n) and unit test, which
+// make_context works out once in scalar, are the same operations in the
+// same order on the same values. Two passes over up to 64 fragments, as
+// RunJob's list loop.
+HWY_INLINE void ShadeOwnersLoop(const BatchContext& c, const OwnersJob& job) {
+  const DF d;
+  const DI di;
+  const DU du;
+  const size_t lanes = hn::Lanes(d);
+  const OwnerTable& tab = *job.table;
+  const VF one = hn::Set(d, 1.0f);
+  const V3 l = Broadcast(d, c.light_dir);
+  const V3 eye = Broadcast(d, c.eye);
+  // The lanes of vector i: their offsets, their columns' permutation (lanes
+  // past n: column 0 and offsets 0, never stored).
+  struct Lanes {
+    VF dx, dy;
+    size_t first;  // the first lane's triangle
+    decltype(hn::IndicesFromVec(d, hn::Zero(di))) idx;
+    size_t count;
+  };
+  auto lanes_at = [&](size_t i) {
+    const size_t count = std::min(lanes, job.n - i);
+    const auto m = hn::FirstN(d, count);
+    const int32_t first = job.owner[i];
+    const VI own = hn::IfThenElseZero(hn::RebindMask(di, m),
+                                      hn::Sub(hn::MaskedLoad(hn::RebindMask(di, m), di, job.owner + i),
+                                              hn::Set(di, first)));
+    return Lanes{hn::MaskedLoad(m, d, job.dx + i), hn::MaskedLoad(m, d, job.dy + i), size_t(first),
+                 hn::IndicesFromVec(d, own), count};
+  };
+  auto row = [&](const Lanes& ln, int r) { return hn::TableLookupLanes(hn::LoadU(d, tab.v[r] + ln.first), ln.idx); };
+  auto plane_at = [&](const Lanes& ln, int r) {  // Plane::at of the plane at rows r .. r + 2
+    return hn::Add(hn::Add(row(ln, r), hn::Mul(row(ln, r + 1), ln.dx)), hn::Mul(row(ln, r + 2), ln.dy));
+  };
+  PreArrays pre;
+  for (size_t i = 0; i < job.n;) {
+    const size_t group = std::min<size_t>(64, (job.n - i + lanes - 1) / lanes * lanes);
+    // Pass 1: w, H and sqrt(b) (Prepare's Blinn stage).
+    for (size_t k = 0; k < group && i + k < job.n; k += lanes) {
+      const Lanes ln = lanes_at(i + k);
+      PreV pv;
+      pv.w = hn::Div(one, plane_at(ln, 0));
+      const V3 p{hn::Mul(plane_at(ln, 3), pv.w), hn::Mul(plane_at(ln, 6), pv.w), hn::Mul(plane_at(ln, 9), pv.w)};
+      const V3 dv = {hn::Sub(eye.x, p.x), hn::Sub(eye.y, p.y), hn::Sub(eye.z, p.z)};
+      const VF len = hn::Sqrt(Dot(dv, dv));
+      const auto ok = hn::Gt(len, hn::Zero(d));
+      const V3 h = {hn::IfThenElse(ok, hn::Add(hn::Mul(l.x, len), dv.x), l.x),
+                    hn::IfThenElse(ok, hn::Add(hn::Mul(l.y, len), dv.y), l.y),
+                    hn::IfThenElse(ok, hn::Add(hn::Mul(l.z, len), dv.z), l.z)};
+      const VF b = Dot(h, h);
+      const auto finite = hn::And(hn::Lt(hn::Zero(d), b), hn::Lt(b, hn::Inf(d)));
+      pv.v = {hn::IfThenElseZero(finite, h.x), hn::IfThenElseZero(finite, h.y), hn::IfThenElseZero(finite, h.z)};
+      pv.sb = hn::IfThenElse(finite, hn::Sqrt(b), one);
+      pre.store(d, pv, k);
+    }
+    // Pass 2: the normal, the colour, the light and the encode.
+    for (size_t k = 0; k < group && i + k < job.n; k += lanes) {
+      const Lanes ln = lanes_at(i + k);
+      const PreV pv = pre.load(d, k);
+      const VF w = pv.w;
+      const VI fli = hn::BitCast(di, hn::TableLookupLanes(hn::BitCast(d, hn::LoadU(di, tab.flags + ln.first)), ln.idx));
+      const auto const_n = hn::RebindMask(d, hn::Ne(hn::And(fli, hn::Set(di, 1)), hn::Zero(di)));
+      const auto const_c = hn::RebindMask(d, hn::Ne(hn::And(fli, hn::Set(di, 2)), hn::Zero(di)));
+      const VF sign = hn::BitCast(d, hn::IfThenElseZero(hn::Ne(hn::And(fli, hn::Set(di, 4)), hn::Zero(di)),
+                                                        hn::Set(di, int32_t(0x80000000u))));
+      auto attr = [&](const auto& cst, int r) {  // a constant's value, else the interpolated one
+        return hn::IfThenElse(cst, row(ln, r), hn::Mul(plane_at(ln, r), w));
+      };
+      V3 rgb = {attr(const_c, 21), attr(const_c, 24), attr(const_c, 27)};
+      V3 n = {attr(const_n, 12), attr(const_n, 15), attr(const_n, 18)};
+      n = {hn::Xor(n.x, sign), hn::Xor(n.y, sign), hn::Xor(n.z, sign)};
+      const VF a = Dot(n, n);
+      const auto unit = hn::And(hn::Lt(hn::Zero(d), a), hn::Lt(a, hn::Inf(d)));
+      const VF nl = Dot(n, l);
+      const VF nh = Dot(n, pv.v);
+      const VF sa = hn::Sqrt(a);
+      const VF sb = pv.sb;
+      const VF r = hn::Div(one, hn::Mul(sa, sb));
+      const VF ndotl = hn::IfThenElseZero(unit, hn::Mul(hn::Mul(nl, sb), r));
+      VF x = MaxZero(d, hn::IfThenElseZero(unit, hn::Mul(nh, r)));
+      const VF x2 = hn::Mul(x, x), x4 = hn::Mul(x2, x2), x8 = hn::Mul(x4, x4), x16 = hn::Mul(x8, x8);
+      x = hn::Mul(x16, x16);
+      const VF s = hn::Add(hn::Set(d, 0.1f), MaxZero(d, ndotl));
+      const VF spec = hn::Mul(hn::Set(d, 0.3f), x);
+      const auto lit = hn::Gt(ndotl, hn::Zero(d));
+      rgb = {hn::Mul(rgb.x, s), hn::Mul(rgb.y, s), hn::Mul(rgb.z, s)};
+      rgb = {hn::IfThenElse(lit, hn::Add(rgb.x, spec), rgb.x), hn::IfThenElse(lit, hn::Add(rgb.y, spec), rgb.y),
+             hn::IfThenElse(lit, hn::Add(rgb.z, spec), rgb.z)};
+      const SrgbTables& srgb = *c.srgb;
+      const VI px = Pack(EncodeSrgb(d, srgb, c.srgb_gather, rgb.x), EncodeSrgb(d, srgb, c.srgb_gather, rgb.y),
+                         EncodeSrgb(d, srgb, c.srgb_gather, rgb.z));
+      hn::BlendedStore(hn::BitCast(du, px), hn::FirstN(du, ln.count), du, job.rgba + i + k);
+    }
+    i += group;
+  }
+}
+
+void ShadeOwnersTarget(const BatchContext& c, const OwnersJob& job) { ShadeOwnersLoop(c, job); }
+
 // The per-target entry points.
 void ShadeBatchTarget(const BatchContext& c, Shading mode, bool perspective, bool eye_at_infinity,
                       const ListJob& job) {
@@ -723,6 +838,7 @@ namespace catmull::detail {
 
 HWY_EXPORT(ShadeBatchTarget);
 HWY_EXPORT(ShadeBlockTarget);
+HWY_EXPORT(ShadeOwnersTarget);
 
 namespace {
 
@@ -862,6 +978,40 @@ void shade_batch(const ShadeBatch& b, const float* dx, const float* dy, int n, u
   HWY_DYNAMIC_DISPATCH(ShadeBatchTarget)
   (c, b.mode, b.perspective, lighting.eye_at_infinity,
    ListJob{dx, dy, size_t(n), rgba, b.tex_r, b.tex_g, b.tex_b, b.tex_r ? b.tex_w : nullptr});
+}
+
+bool shade_owners_serves(const ShadeBatch& b) {
+  return b.mode == Shading::kBlinn && b.perspective && !lighting_of(b).eye_at_infinity;
+}
+
+int add_owner(OwnerTable& table, const SetupTriangle& t) {
+  const int k = table.count++;
+  auto put = [&](int r, const Plane& p) {
+    table.v[r][k] = p.v0;
+    table.v[r + 1][k] = p.dvdx;
+    table.v[r + 2][k] = p.dvdy;
+  };
+  put(0, t.inv_w);
+  for (int i = 0; i < 3; ++i) {
+    put(3 + 3 * i, t.var[kVarPosition + i]);
+    put(12 + 3 * i, t.var[kVarNormal + i]);
+    put(21 + 3 * i, t.var[kVarColor + i]);
+  }
+  table.flags[k] = (t.constant_normal ? 1 : 0) | (t.constant_color ? 2 : 0) | (t.back_facing ? 4 : 0);
+  return k;
+}
+
+void shade_owners(const ShadeBatch& b, const OwnerTable& table, const int32_t* owner, const float* dx,
+                  const float* dy, int n, uint32_t* rgba) {
+  if (n <= 0) return;
+  const Lighting& lighting = lighting_of(b);
+  BatchContext c;
+  c.tri = nullptr;
+  c.light_dir = lighting.light_dir;
+  c.eye = lighting.eye;
+  c.srgb = &srgb_tables();
+  c.srgb_gather = srgb_gathers();
+  HWY_DYNAMIC_DISPATCH(ShadeOwnersTarget)(c, OwnersJob{&table, owner, dx, dy, size_t(n), rgba});
 }
 
 void shade_block(const ShadeBatch& b, int32_t fx, int32_t fy, uint64_t mask, uint8_t* color,

@@ -62,6 +62,43 @@ inline bool can_shade_batch(Shading mode) {
 // dx, dy, the tex arrays and rgba need no alignment; n may be anything >= 0.
 void shade_batch(const ShadeBatch& b, const float* dx, const float* dy, int n, uint32_t* rgba);
 
+// Several triangles' fragments on one list (shade_owners): the values of
+// each triangle that the headlight Blinn-Phong kernel reads, as columns,
+// so that a vector of fragments of up to Lanes consecutive triangles reads
+// each lane's by a lane permutation. (A detailed model's deferred owners
+// have 17 fragments each on average: one shade_batch call an owner left
+// half of the lanes empty, besides the call's own cost.)
+struct OwnerTable {
+  static constexpr int kCapacity = 32;  // triangles
+  static constexpr int kPad = 16;       // columns past the last, read by a vector's load, never used
+  // Rows: 1/w's plane (v0, dvdx, dvdy), the position's three planes, the
+  // normal's, the colour's r g b (9 each); a constant normal's and
+  // colour's planes are (value, 0, 0).
+  static constexpr int kRows = 3 + 9 + 9 + 9;
+  alignas(64) float v[kRows][kCapacity + kPad] = {};
+  // Bit 0: constant_normal; bit 1: constant_color; bit 2: back_facing.
+  alignas(64) int32_t flags[kCapacity + kPad] = {};
+  int count = 0;
+};
+
+// Whether shade_owners computes b's mode as shade_batch does: kBlinn with
+// perspective interpolation and an eye at a finite point (the others go
+// triangle by triangle through shade_batch).
+bool shade_owners_serves(const ShadeBatch& b);
+
+// Appends triangle t's values to the table (count < kCapacity); returns its
+// index.
+int add_owner(OwnerTable& table, const SetupTriangle& t);
+
+// shade_batch for fragments of the table's triangles: fragment i is of
+// triangle owner[i] and gets the colour shade_batch(b with tri = that
+// triangle) gives it. owner[] must not decrease and may step by at most 1
+// from one fragment to the next (every triangle between two on the list
+// has fragments on it). b.tri and the tex pointers are not read; b must
+// be one shade_owners_serves.
+void shade_owners(const ShadeBatch& b, const OwnerTable& table, const int32_t* owner, const float* dx,
+                  const float* dy, int n, uint32_t* rgba);
+
 // Shades the pixels of `mask` (bit p: block pixel (p % 8, p / 8), the
 // numbering of raster/block_kernels.h) of an 8x8 block whose pixel (0, 0)
 // has sample offsets fx / 256, fy / 256 from snapped vertex 0 (fx =

@@ -503,6 +503,98 @@ TEST(ShadeBlock, MatchesShadeBatchOnEveryTargetAffine) {
 // A full block against the scalar path directly (shade_fragment at each
 // pixel's offset_x/offset_y), so that the chain shade_block = shade_batch =
 // scalar is checked end to end on every target.
+// shade_owners: fragments of up to OwnerTable::kCapacity triangles on one
+// list, each coloured as shade_batch colours it with its own triangle (the
+// scalar statement above has no constant normal or colour; shade_batch,
+// checked against it, reads those as the pipeline does), on every target: runs of 1 to 40 fragments a triangle (a vector spans
+// several), triangles facing either way, some with a constant normal or a
+// constant colour as setup stores them (plane (value, 0, 0)), and lights
+// and eyes from several cases (the eye on a surface, L + V = 0).
+TEST(ShadeOwners, EachFragmentAsItsTriangleAloneOnEveryTarget) {
+  const std::vector<Case> cases = make_cases(Interpolation::kPerspective, 9191u, 40);
+  std::mt19937 rng(5150);
+  std::vector<SetupTriangle> tris;
+  for (size_t k = 0; k < cases.size(); ++k) {
+    SetupTriangle t = cases[k].tri;
+    t.back_facing = (rng() & 1) != 0;
+    if (k % 5 == 1) {
+      t.constant_color = true;
+      for (int c = 0; c < 4; ++c) t.var[kVarColor + c] = Plane{float(int(rng() % 9)) / 8.0f - 0.25f, 0.0f, 0.0f};
+    }
+    if (k % 3 == 2) {
+      t.constant_normal = true;
+      for (int c = 0; c < 3; ++c) t.var[kVarNormal + c] = Plane{float(int(rng() % 7)) / 3.0f - 1.0f, 0.0f, 0.0f};
+    }
+    tris.push_back(t);
+  }
+  int compared = 0;
+  for (const size_t light_case : {size_t(0), size_t(6), size_t(7), size_t(13)}) {
+    const Lighting& lighting = cases[light_case].lights.finite;
+    for (size_t first = 0; first < tris.size(); first += OwnerTable::kCapacity / 2) {
+      // The list: triangles first .. first + kCapacity - 1 (or to the end).
+      OwnerTable table;
+      std::vector<int32_t> owner;
+      std::vector<float> dx, dy;
+      struct Run {
+        size_t k;
+        int start, n;
+      };
+      std::vector<Run> runs;
+      for (size_t k = first; k < std::min(tris.size(), first + OwnerTable::kCapacity); ++k) {
+        const int index = add_owner(table, tris[k]);
+        const int n = 1 + int(rng() % 40), from = int(rng() % 100);
+        runs.push_back(Run{k, int(dx.size()), n});
+        for (int i = 0; i < n; ++i) {
+          owner.push_back(index);
+          dx.push_back(cases[k].dx[size_t(from + i)]);
+          dy.push_back(cases[k].dy[size_t(from + i)]);
+        }
+      }
+      ShadeBatch b;
+      b.mode = Shading::kBlinn;
+      b.perspective = true;
+      b.lighting = &lighting;
+      ASSERT_TRUE(shade_owners_serves(b));
+      const int total = int(dx.size());
+      for (const std::string& target : simd_targets()) {
+        ASSERT_TRUE(set_simd_target(target)) << target;
+        std::vector<uint32_t> want(static_cast<size_t>(total));
+        for (const Run& r : runs) {
+          ShadeBatch one = b;
+          one.tri = &tris[r.k];
+          shade_batch(one, dx.data() + r.start, dy.data() + r.start, r.n, want.data() + r.start);
+        }
+        std::vector<uint32_t> got(size_t(total) + 1, 0xDEADBEEFu);
+        shade_owners(b, table, owner.data(), dx.data(), dy.data(), total, got.data());
+        int bad = 0;
+        for (int i = 0; i < total && bad < 3; ++i) {
+          if (got[size_t(i)] != want[size_t(i)]) {
+            ++bad;
+            ADD_FAILURE() << target << " light of case " << light_case << " fragment " << i << " of triangle "
+                          << first + size_t(owner[size_t(i)]) << ": got 0x" << std::hex << got[size_t(i)]
+                          << ", want 0x" << want[size_t(i)] << std::dec;
+          }
+        }
+        EXPECT_EQ(got[size_t(total)], 0xDEADBEEFu) << target << " wrote past the list";
+        compared += total;
+      }
+    }
+  }
+  set_simd_target("");
+  EXPECT_GT(compared, 5000);
+  // The modes it does not serve.
+  ShadeBatch other;
+  other.lighting = &cases[0].lights.finite;
+  other.mode = Shading::kPhong;
+  EXPECT_FALSE(shade_owners_serves(other));
+  other.mode = Shading::kBlinn;
+  other.perspective = false;
+  EXPECT_FALSE(shade_owners_serves(other));
+  other.perspective = true;
+  other.lighting = &cases[0].lights.infinite;
+  EXPECT_FALSE(shade_owners_serves(other));
+}
+
 TEST(ShadeBlock, FullBlockMatchesScalar) {
   const std::vector<Case> cases = make_cases(Interpolation::kPerspective, 777u, 8);
   for (const Case& cs : cases) {
