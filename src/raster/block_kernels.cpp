@@ -23,10 +23,14 @@ namespace {
 struct BlockLanes {
   alignas(64) int32_t column[kBlockPixels];
   alignas(64) int32_t row[kBlockPixels];
+  alignas(64) float column_f[kBlockPixels];  // the same as floats
+  alignas(64) float row_f[kBlockPixels];
   BlockLanes() {
     for (int p = 0; p < kBlockPixels; ++p) {
       column[p] = p % kBlockSize;
       row[p] = p / kBlockSize;
+      column_f[p] = float(column[p]);
+      row_f[p] = float(row[p]);
     }
   }
 };
@@ -39,6 +43,17 @@ HWY_BEFORE_NAMESPACE();
 namespace catmull::detail {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
+
+// A block's pixel offsets, offset_x/offset_y: float(f + 256 column) / 256
+// (f = sample_fixed(x0) - x[0], |f| + 256 * 7 < 2^24), which is exactly
+// f / 256 + column: both are multiples of 1/256 below 2^16 in magnitude,
+// and so is their sum, all exact in float. This is the f / 256 a kernel
+// adds its lanes' column (or row) to: one add a vector, where the integer
+// form took a multiply, an add, a conversion and a multiply.
+template <class DF>
+HWY_INLINE hn::Vec<DF> BlockOffset(DF df, int32_t f) {
+  return hn::Set(df, float(f) * (1.0f / 256.0f));
+}
 
 template <class D>
 HWY_INLINE hn::Mask<D> bits_mask(D d, uint64_t bits) {
@@ -150,13 +165,11 @@ void BlockDepthRange(const float* z, float zrange[2]) {
 template <DepthFunc kFunc>
 HWY_INLINE uint64_t depth_test(const BlockDepth& a, uint64_t cover, float* z, float zrange[2]) {
   const hn::ScalableTag<float> df;
-  const hn::RebindToSigned<decltype(df)> di;
   const size_t n = hn::Lanes(df);
-  const auto scale = hn::Set(df, 1.0f / 256.0f);
   const auto v0 = hn::Set(df, a.v0), dvdx = hn::Set(df, a.dvdx), dvdy = hn::Set(df, a.dvdy);
   const auto offset = hn::Set(df, a.offset);
   const auto zero = hn::Zero(df), one = hn::Set(df, 1.0f);
-  const auto fx = hn::Set(di, a.fx), fy = hn::Set(di, a.fy), step = hn::Set(di, 256);
+  const auto fx = BlockOffset(df, a.fx), fy = BlockOffset(df, a.fy);
   // With 16 lanes (4 vectors a block): every vector, without branches on
   // its coverage or its result (they mispredict on a model's small
   // triangles), and the block's depth range from the values stored
@@ -171,8 +184,8 @@ HWY_INLINE uint64_t depth_test(const BlockDepth& a, uint64_t cover, float* z, fl
     const uint64_t lane_bits = (cover >> v) & ((n >= 64) ? ~uint64_t{0} : ((uint64_t{1} << n) - 1));
     if (!kEveryVector && lane_bits == 0) continue;
     const auto covered = bits_mask(df, lane_bits);
-    const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(hn::Load(di, kLanes.column + v), step))), scale);
-    const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(hn::Load(di, kLanes.row + v), step))), scale);
+    const auto dx = hn::Add(fx, hn::Load(df, kLanes.column_f + v));
+    const auto dy = hn::Add(fy, hn::Load(df, kLanes.row_f + v));
     auto zs = hn::Add(hn::Add(v0, hn::Mul(dvdx, dx)), hn::Mul(dvdy, dy));
     zs = hn::Add(zs, offset);
     // std::clamp(z, 0, 1): z < 0 ? 0 : (1 < z ? 1 : z), NaN passing through.
@@ -226,17 +239,15 @@ uint64_t BlockDepthTest(const BlockDepth& a, uint64_t cover, float* z, float zra
 void BlockReciprocal(float pv0, float pdvdx, float pdvdy, int32_t pfx, int32_t pfy, uint64_t mask, float* out,
                      size_t stride) {
   const hn::ScalableTag<float> df;
-  const hn::RebindToSigned<decltype(df)> di;
   const size_t n = hn::Lanes(df);
-  const auto scale = hn::Set(df, 1.0f / 256.0f);
   const auto v0 = hn::Set(df, pv0), dvdx = hn::Set(df, pdvdx), dvdy = hn::Set(df, pdvdy);
   const auto one = hn::Set(df, 1.0f);
-  const auto fx = hn::Set(di, pfx), fy = hn::Set(di, pfy), step = hn::Set(di, 256);
+  const auto fx = BlockOffset(df, pfx), fy = BlockOffset(df, pfy);
   for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
     const uint64_t lane_bits = (mask >> v) & ((n >= 64) ? ~uint64_t{0} : ((uint64_t{1} << n) - 1));
     if (lane_bits == 0) continue;
-    const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(hn::Load(di, kLanes.column + v), step))), scale);
-    const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(hn::Load(di, kLanes.row + v), step))), scale);
+    const auto dx = hn::Add(fx, hn::Load(df, kLanes.column_f + v));
+    const auto dy = hn::Add(fy, hn::Load(df, kLanes.row_f + v));
     const auto q = hn::Add(hn::Add(v0, hn::Mul(dvdx, dx)), hn::Mul(dvdy, dy));
     store_rows(df, hn::Div(one, q), lane_bits, out, stride, v);
   }
@@ -286,13 +297,11 @@ void BlockFillRows(uint32_t* out, size_t stride, uint64_t mask, uint32_t value) 
 int BlockTexturePoints(const float* up, const float* vp, const float* wp, int32_t pfx, int32_t pfy,
                        bool perspective, uint64_t pass, TexturePoints* out, int first) {
   const hn::ScalableTag<float> df;
-  const hn::RebindToSigned<decltype(df)> di;
   constexpr size_t kMax = hn::MaxLanes(df);
   static_assert(kMax <= 8 || kMax == 16, "a vector is part of a row, or two rows");
   const size_t n = hn::Lanes(df);
-  const auto scale = hn::Set(df, 1.0f / 256.0f);
   const auto one = hn::Set(df, 1.0f);
-  const auto fx = hn::Set(di, pfx), fy = hn::Set(di, pfy), step = hn::Set(di, 256);
+  const auto fx = BlockOffset(df, pfx), fy = BlockOffset(df, pfy);
   // Offsets and uv at every pixel centre (the quads' helper pixels
   // included) of the pairs of rows that hold a passing pixel: a quad lies
   // in one pair, and the loop below reads no other (most blocks of a
@@ -300,8 +309,8 @@ int BlockTexturePoints(const float* up, const float* vp, const float* wp, int32_
   HWY_ALIGN float bdx[kBlockPixels], bdy[kBlockPixels], bu[kBlockPixels], bv[kBlockPixels], bw[kBlockPixels];
   for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
     if (((pass >> (v & ~size_t{2 * kBlockSize - 1})) & 0xFFFF) == 0) continue;
-    const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(hn::Load(di, kLanes.column + v), step))), scale);
-    const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(hn::Load(di, kLanes.row + v), step))), scale);
+    const auto dx = hn::Add(fx, hn::Load(df, kLanes.column_f + v));
+    const auto dy = hn::Add(fy, hn::Load(df, kLanes.row_f + v));
     hn::Store(dx, df, bdx + v);
     hn::Store(dy, df, bdy + v);
     // Plane::at: (v0 + dvdx dx) + dvdy dy.
@@ -378,8 +387,7 @@ int BlockPoints(int32_t pfx, int32_t pfy, int32_t pixel0, int32_t pixel_stride, 
   const hn::ScalableTag<float> df;
   const hn::RebindToSigned<decltype(df)> di;
   const size_t n = hn::Lanes(df);
-  const auto scale = hn::Set(df, 1.0f / 256.0f);
-  const auto fx = hn::Set(di, pfx), fy = hn::Set(di, pfy), step = hn::Set(di, 256);
+  const auto fx = BlockOffset(df, pfx), fy = BlockOffset(df, pfy);
   const auto p0 = hn::Set(di, pixel0), stride = hn::Set(di, pixel_stride);
   // Whole-vector stores at `count`, at most the vector's first pixel: they
   // stay inside the 64 entries.
@@ -389,8 +397,8 @@ int BlockPoints(int32_t pfx, int32_t pfy, int32_t pixel0, int32_t pixel_stride, 
     const uint64_t bits = (pass >> v) & vector_bits;
     if (bits == 0) continue;
     const auto column = hn::Load(di, kLanes.column + v), row = hn::Load(di, kLanes.row + v);
-    const auto dx = hn::Mul(hn::ConvertTo(df, hn::Add(fx, hn::Mul(column, step))), scale);
-    const auto dy = hn::Mul(hn::ConvertTo(df, hn::Add(fy, hn::Mul(row, step))), scale);
+    const auto dx = hn::Add(fx, hn::Load(df, kLanes.column_f + v));
+    const auto dy = hn::Add(fy, hn::Load(df, kLanes.row_f + v));
     const auto pixel = hn::Add(p0, hn::Add(hn::Mul(row, stride), column));
     hn::StoreU(compress_bits(df, dx, bits), df, dx_out + count);
     hn::StoreU(compress_bits(df, dy, bits), df, dy_out + count);
