@@ -606,14 +606,15 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
       }
     }
     // Under the headlight Blinn-Phong, one list for all owners
-    // (shade_owners): list_n samples, of the owners in owner_table.
-    const bool one_list = shade_owners_serves(batch_of(ts.built[0]));
+    // (shade_owners): shared_n samples, of the owners in owner_table.
+    // (frame_batch: the frame's mode and lighting; its triangle is not read.)
+    const ShadeBatch frame_batch = batch_of(ts.built[0]);
+    const bool one_list = shade_owners_serves(frame_batch);
     int shared_n = 0;
     ts.owner_table.count = 0;
     auto shade_shared = [&] {
       if (shared_n) {
-        shade_owners(batch_of(ts.built[0]), ts.owner_table, ts.list_owner, ts.list_dx, ts.list_dy, shared_n,
-                     ts.list_rgba);
+        shade_owners(frame_batch, ts.owner_table, ts.list_owner, ts.list_dx, ts.list_dy, shared_n, ts.list_rgba);
         for (int k = 0; k < shared_n; ++k) std::memcpy(ts.color + 4 * size_t(ts.list_pixel[k]), &ts.list_rgba[k], 4);
       }
       shared_n = 0;

@@ -89,15 +89,6 @@ enum class BatchKind { kColor, kBlinn, kPhong, kNormal };
 
 // Where a kernel loop gets its fragment offsets and puts their colours: the
 // compacted lists of shade_batch, or an 8x8 block of shade_block.
-// shade_owners: fragments of the table's triangles (OwnerTable).
-struct OwnersJob {
-  const OwnerTable* table;
-  const int32_t* owner;
-  const float* dx;
-  const float* dy;
-  size_t n;
-  uint32_t* rgba;
-};
 struct ListJob {
   const float* dx;
   const float* dy;
@@ -114,6 +105,15 @@ struct BlockJob {
   uint64_t mask;   // bit p: pixel (p % 8, p / 8)
   uint8_t* color;  // pixel (0, 0)
   size_t stride;   // bytes from one row to the next
+};
+// shade_owners' list: fragment i of the table's triangle owner[i].
+struct OwnersJob {
+  const OwnerTable* table;
+  const int32_t* owner;
+  const float* dx;
+  const float* dy;
+  size_t n;
+  uint32_t* rgba;
 };
 
 }  // namespace catmull::detail
