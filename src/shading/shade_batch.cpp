@@ -276,6 +276,48 @@ struct PreArrays {
   }
 };
 
+// blinn_half(L, eye - p): blinn_phong's H and sqrt(b) (the view stage of
+// the Blinn kernels, shade_batch's and shade_owners').
+HWY_INLINE void BlinnHalf(DF d, const BatchContext& c, const V3& p, PreV& pre) {
+  const V3 l = Broadcast(d, c.light_dir);
+  const V3 dv = {hn::Sub(hn::Set(d, c.eye.x), p.x), hn::Sub(hn::Set(d, c.eye.y), p.y),
+                 hn::Sub(hn::Set(d, c.eye.z), p.z)};
+  const VF len = hn::Sqrt(Dot(dv, dv));
+  const auto ok = hn::Gt(len, hn::Zero(d));
+  V3 h = {hn::IfThenElse(ok, hn::Add(hn::Mul(l.x, len), dv.x), l.x),
+          hn::IfThenElse(ok, hn::Add(hn::Mul(l.y, len), dv.y), l.y),
+          hn::IfThenElse(ok, hn::Add(hn::Mul(l.z, len), dv.z), l.z)};
+  const VF b = Dot(h, h);
+  const auto finite = hn::And(hn::Lt(hn::Zero(d), b), hn::Lt(b, hn::Inf(d)));
+  pre.v = {hn::IfThenElseZero(finite, h.x), hn::IfThenElseZero(finite, h.y), hn::IfThenElseZero(finite, h.z)};
+  pre.sb = hn::IfThenElse(finite, hn::Sqrt(b), hn::Set(d, 1.0f));
+}
+
+// blinn_phong's max(N.L, 0) before the clamp and max(N.H, 0)^32, from n.l,
+// n.h, sqrt(n.n) (sa), sqrt(b) (sb) and whether 0 < n.n < inf: one
+// division for the three normalisations.
+HWY_INLINE void BlinnTerms(DF d, VF nl, VF nh, VF sa, VF sb, hn::Mask<DF> unit, VF& ndotl, VF& x) {
+  const VF r = hn::Div(hn::Set(d, 1.0f), hn::Mul(sa, sb));
+  ndotl = hn::IfThenElseZero(unit, hn::Mul(hn::Mul(nl, sb), r));
+  x = MaxZero(d, hn::IfThenElseZero(unit, hn::Mul(nh, r)));
+  const VF x2 = hn::Mul(x, x), x4 = hn::Mul(x2, x2), x8 = hn::Mul(x4, x4), x16 = hn::Mul(x8, x8);
+  x = hn::Mul(x16, x16);
+}
+
+// The lit modes' colour: base * (0.1 + max(N.L, 0)), plus 0.3 x where N.L
+// > 0; then the sRGB encode, packed.
+HWY_INLINE VI LitPixel(DF d, const BatchContext& c, V3 rgb, VF ndotl, VF x) {
+  const VF s = hn::Add(hn::Set(d, 0.1f), MaxZero(d, ndotl));
+  const VF spec = hn::Mul(hn::Set(d, 0.3f), x);
+  const auto lit = hn::Gt(ndotl, hn::Zero(d));
+  rgb = {hn::Mul(rgb.x, s), hn::Mul(rgb.y, s), hn::Mul(rgb.z, s)};
+  rgb = {hn::IfThenElse(lit, hn::Add(rgb.x, spec), rgb.x), hn::IfThenElse(lit, hn::Add(rgb.y, spec), rgb.y),
+         hn::IfThenElse(lit, hn::Add(rgb.z, spec), rgb.z)};
+  const SrgbTables& srgb = *c.srgb;
+  return Pack(EncodeSrgb(d, srgb, c.srgb_gather, rgb.x), EncodeSrgb(d, srgb, c.srgb_gather, rgb.y),
+              EncodeSrgb(d, srgb, c.srgb_gather, rgb.z));
+}
+
 // Whether the kernel has that stage (the lit kinds with a finite eye).
 template <BatchKind kKind, bool kEyeAtInfinity>
 constexpr bool kHasViewDir = (kKind == BatchKind::kBlinn || kKind == BatchKind::kPhong) && !kEyeAtInfinity;
@@ -300,19 +342,7 @@ HWY_INLINE PreV Prepare(DF d, const BatchContext& c, VF dx, VF dy, const VF* w) 
     if constexpr (kKind == BatchKind::kPhong) {
       pre.v = ViewDir(d, c, p);
     } else {
-      // blinn_half(L, eye - p).
-      const V3 l = Broadcast(d, c.light_dir);
-      const V3 dv = {hn::Sub(hn::Set(d, c.eye.x), p.x), hn::Sub(hn::Set(d, c.eye.y), p.y),
-                     hn::Sub(hn::Set(d, c.eye.z), p.z)};
-      const VF len = hn::Sqrt(Dot(dv, dv));
-      const auto ok = hn::Gt(len, hn::Zero(d));
-      V3 h = {hn::IfThenElse(ok, hn::Add(hn::Mul(l.x, len), dv.x), l.x),
-              hn::IfThenElse(ok, hn::Add(hn::Mul(l.y, len), dv.y), l.y),
-              hn::IfThenElse(ok, hn::Add(hn::Mul(l.z, len), dv.z), l.z)};
-      const VF b = Dot(h, h);
-      const auto finite = hn::And(hn::Lt(hn::Zero(d), b), hn::Lt(b, hn::Inf(d)));
-      pre.v = {hn::IfThenElseZero(finite, h.x), hn::IfThenElseZero(finite, h.y), hn::IfThenElseZero(finite, h.z)};
-      pre.sb = hn::IfThenElse(finite, hn::Sqrt(b), hn::Set(d, 1.0f));
+      BlinnHalf(d, c, p, pre);
     }
   }
   return pre;
@@ -387,12 +417,7 @@ HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy, const Tex& 
           nh = Dot(n, h);
           sa = hn::Sqrt(a);
         }
-        const VF r = hn::Div(hn::Set(d, 1.0f), hn::Mul(sa, sb));
-        ndotl = hn::IfThenElseZero(unit, hn::Mul(hn::Mul(nl, sb), r));
-        x = MaxZero(d, hn::IfThenElseZero(unit, hn::Mul(nh, r)));
-        const VF x2 = hn::Mul(x, x), x4 = hn::Mul(x2, x2), x8 = hn::Mul(x4, x4),
-                 x16 = hn::Mul(x8, x8);
-        x = hn::Mul(x16, x16);
+        BlinnTerms(d, nl, nh, sa, sb, unit, ndotl, x);
       } else {
         V3 nrm = unit_normal();
         nrm = {hn::Xor(nrm.x, sign), hn::Xor(nrm.y, sign), hn::Xor(nrm.z, sign)};
@@ -411,13 +436,7 @@ HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy, const Tex& 
         const VF x2 = hn::Mul(x, x), x4 = hn::Mul(x2, x2);
         x = hn::Mul(x4, x4);
       }
-      const VF s = hn::Add(hn::Set(d, 0.1f), MaxZero(d, ndotl));
-      const VF spec = hn::Mul(hn::Set(d, 0.3f), x);
-      const auto lit = hn::Gt(ndotl, hn::Zero(d));
-      rgb = {hn::Mul(rgb.x, s), hn::Mul(rgb.y, s), hn::Mul(rgb.z, s)};
-      rgb = {hn::IfThenElse(lit, hn::Add(rgb.x, spec), rgb.x),
-             hn::IfThenElse(lit, hn::Add(rgb.y, spec), rgb.y),
-             hn::IfThenElse(lit, hn::Add(rgb.z, spec), rgb.z)};
+      return LitPixel(d, c, rgb, ndotl, x);
     }
     const SrgbTables& srgb = *c.srgb;
     return Pack(EncodeSrgb(d, srgb, c.srgb_gather, rgb.x), EncodeSrgb(d, srgb, c.srgb_gather, rgb.y),
@@ -726,7 +745,6 @@ HWY_INLINE void ShadeOwnersLoop(const BatchContext& c, const OwnersJob& job) {
   const OwnerTable& tab = *job.table;
   const VF one = hn::Set(d, 1.0f);
   const V3 l = Broadcast(d, c.light_dir);
-  const V3 eye = Broadcast(d, c.eye);
   // The lanes of vector i: their offsets, their columns' permutation (lanes
   // past n: column 0 and offsets 0, never stored).
   struct Lanes {
@@ -757,17 +775,8 @@ HWY_INLINE void ShadeOwnersLoop(const BatchContext& c, const OwnersJob& job) {
       const Lanes ln = lanes_at(i + k);
       PreV pv;
       pv.w = hn::Div(one, plane_at(ln, 0));
-      const V3 p{hn::Mul(plane_at(ln, 3), pv.w), hn::Mul(plane_at(ln, 6), pv.w), hn::Mul(plane_at(ln, 9), pv.w)};
-      const V3 dv = {hn::Sub(eye.x, p.x), hn::Sub(eye.y, p.y), hn::Sub(eye.z, p.z)};
-      const VF len = hn::Sqrt(Dot(dv, dv));
-      const auto ok = hn::Gt(len, hn::Zero(d));
-      const V3 h = {hn::IfThenElse(ok, hn::Add(hn::Mul(l.x, len), dv.x), l.x),
-                    hn::IfThenElse(ok, hn::Add(hn::Mul(l.y, len), dv.y), l.y),
-                    hn::IfThenElse(ok, hn::Add(hn::Mul(l.z, len), dv.z), l.z)};
-      const VF b = Dot(h, h);
-      const auto finite = hn::And(hn::Lt(hn::Zero(d), b), hn::Lt(b, hn::Inf(d)));
-      pv.v = {hn::IfThenElseZero(finite, h.x), hn::IfThenElseZero(finite, h.y), hn::IfThenElseZero(finite, h.z)};
-      pv.sb = hn::IfThenElse(finite, hn::Sqrt(b), one);
+      BlinnHalf(d, c, V3{hn::Mul(plane_at(ln, 3), pv.w), hn::Mul(plane_at(ln, 6), pv.w), hn::Mul(plane_at(ln, 9), pv.w)},
+                pv);
       pre.store(d, pv, k);
     }
     // Pass 2: the normal, the colour, the light and the encode.
@@ -790,22 +799,9 @@ HWY_INLINE void ShadeOwnersLoop(const BatchContext& c, const OwnersJob& job) {
       const auto unit = hn::And(hn::Lt(hn::Zero(d), a), hn::Lt(a, hn::Inf(d)));
       const VF nl = Dot(n, l);
       const VF nh = Dot(n, pv.v);
-      const VF sa = hn::Sqrt(a);
-      const VF sb = pv.sb;
-      const VF r = hn::Div(one, hn::Mul(sa, sb));
-      const VF ndotl = hn::IfThenElseZero(unit, hn::Mul(hn::Mul(nl, sb), r));
-      VF x = MaxZero(d, hn::IfThenElseZero(unit, hn::Mul(nh, r)));
-      const VF x2 = hn::Mul(x, x), x4 = hn::Mul(x2, x2), x8 = hn::Mul(x4, x4), x16 = hn::Mul(x8, x8);
-      x = hn::Mul(x16, x16);
-      const VF s = hn::Add(hn::Set(d, 0.1f), MaxZero(d, ndotl));
-      const VF spec = hn::Mul(hn::Set(d, 0.3f), x);
-      const auto lit = hn::Gt(ndotl, hn::Zero(d));
-      rgb = {hn::Mul(rgb.x, s), hn::Mul(rgb.y, s), hn::Mul(rgb.z, s)};
-      rgb = {hn::IfThenElse(lit, hn::Add(rgb.x, spec), rgb.x), hn::IfThenElse(lit, hn::Add(rgb.y, spec), rgb.y),
-             hn::IfThenElse(lit, hn::Add(rgb.z, spec), rgb.z)};
-      const SrgbTables& srgb = *c.srgb;
-      const VI px = Pack(EncodeSrgb(d, srgb, c.srgb_gather, rgb.x), EncodeSrgb(d, srgb, c.srgb_gather, rgb.y),
-                         EncodeSrgb(d, srgb, c.srgb_gather, rgb.z));
+      VF ndotl, x;
+      BlinnTerms(d, nl, nh, hn::Sqrt(a), pv.sb, unit, ndotl, x);
+      const VI px = LitPixel(d, c, rgb, ndotl, x);
       hn::BlendedStore(hn::BitCast(du, px), hn::FirstN(du, ln.count), du, job.rgba + i + k);
     }
     i += group;
