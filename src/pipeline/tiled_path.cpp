@@ -147,17 +147,67 @@ inline DepthBounds depth_bounds(const BinRecord& t, int x0, int y0, int w, int h
   const Plane& pl = t.depth;
   const double dx0 = double(sample_fixed(x0) - t.x[0]) / kSubpixelScale;
   const double dy0 = double(sample_fixed(y0) - t.y[0]) / kSubpixelScale;
+#if defined(__SSE2__)
+  // The scalar form below with x and y in the two lanes of one register
+  // (_mm_min_pd(b, a) is std::min(a, b), NaN included; likewise max).
+  const __m128d g = _mm_set_pd(double(pl.dvdy), double(pl.dvdx));
+  const __m128d p0 = _mm_mul_pd(g, _mm_set_pd(dy0, dx0));                  // ax, by
+  const __m128d p1 = _mm_mul_pd(g, _mm_set_pd(dy0 + h, dx0 + w));          // axw, byh
+  const __m128d mn = _mm_min_pd(p1, p0), mx = _mm_max_pd(p1, p0);
+  const __m128d sign = _mm_set1_pd(-0.0);
+  const __m128d am = _mm_max_pd(_mm_andnot_pd(sign, p1), _mm_andnot_pd(sign, p0));
+  auto lane0 = [](__m128d v) { return _mm_cvtsd_f64(v); };
+  auto lane1 = [](__m128d v) { return _mm_cvtsd_f64(_mm_unpackhi_pd(v, v)); };
+  double lo = double(pl.v0) + lane0(mn) + lane1(mn) + t.depth_offset;
+  double hi = double(pl.v0) + lane0(mx) + lane1(mx) + t.depth_offset;
+  const double mag = std::fabs(pl.v0) + lane0(am) + lane1(am) + std::fabs(t.depth_offset);
+#else
   const double ax = double(pl.dvdx) * dx0, axw = double(pl.dvdx) * (dx0 + w);
   const double by = double(pl.dvdy) * dy0, byh = double(pl.dvdy) * (dy0 + h);
   double lo = double(pl.v0) + std::min(ax, axw) + std::min(by, byh) + t.depth_offset;
   double hi = double(pl.v0) + std::max(ax, axw) + std::max(by, byh) + t.depth_offset;
   const double mag = std::fabs(pl.v0) + std::max(std::fabs(ax), std::fabs(axw)) +
                      std::max(std::fabs(by), std::fabs(byh)) + std::fabs(t.depth_offset);
+#endif
   const double margin = mag * 0x1p-20 + 0x1p-126;
   lo = std::clamp(lo - margin, 0.0, 1.0);
   hi = std::clamp(hi + margin, 0.0, 1.0);
   if (!std::isfinite(mag)) return {NAN, NAN};  // never rejects
   return {float(lo), float(hi)};
+}
+
+// The smallest of a tile's block minima and the largest of its maxima (no
+// NaN among them: a block's range widens to infinities instead), as
+// std::min and std::max folded over them would give, but four lanes at a
+// time in four chains (one chain of 64 dependent minimums was 1-2% of a
+// frame: it runs after every record that writes depth, for the next one
+// that covers more than four blocks).
+inline void tile_range(const float* zmin, const float* zmax, float& lo, float& hi) {
+#if defined(__SSE2__)
+  __m128 mn[4], mx[4];
+  for (int j = 0; j < 4; ++j) {
+    mn[j] = _mm_loadu_ps(zmin + 4 * j);
+    mx[j] = _mm_loadu_ps(zmax + 4 * j);
+  }
+  for (int i = 16; i < kBlocksPerTile; i += 16)
+    for (int j = 0; j < 4; ++j) {
+      mn[j] = _mm_min_ps(_mm_loadu_ps(zmin + i + 4 * j), mn[j]);
+      mx[j] = _mm_max_ps(_mm_loadu_ps(zmax + i + 4 * j), mx[j]);
+    }
+  __m128 a = _mm_min_ps(_mm_min_ps(mn[0], mn[1]), _mm_min_ps(mn[2], mn[3]));
+  __m128 b = _mm_max_ps(_mm_max_ps(mx[0], mx[1]), _mm_max_ps(mx[2], mx[3]));
+  a = _mm_min_ps(a, _mm_movehl_ps(a, a));
+  b = _mm_max_ps(b, _mm_movehl_ps(b, b));
+  lo = _mm_cvtss_f32(_mm_min_ss(a, _mm_shuffle_ps(a, a, 1)));
+  hi = _mm_cvtss_f32(_mm_max_ss(b, _mm_shuffle_ps(b, b, 1)));
+#else
+  lo = INFINITY;
+  hi = -INFINITY;
+  for (int b = 0; b < kBlocksPerTile; ++b) {
+    lo = std::min(lo, zmin[b]);
+    hi = std::max(hi, zmax[b]);
+  }
+#endif
 }
 
 // True when no sample of depth in [b.lo, b.hi] can pass `func` against
@@ -447,8 +497,6 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
   const int ty0 = (tile / tiles_x_) * kTileSize;
   const int tw = std::min(kTileSize, width_ - tx0);
   const int th = std::min(kTileSize, height_ - ty0);
-  const int nbx = (tw + kBlockSize - 1) / kBlockSize;
-  const int nby = (th + kBlockSize - 1) / kBlockSize;
   write_out(ts);  // the previous tile, before ts is reused
 
   // Clear the tile's part of every target (prepare_framebuffer only sized
@@ -508,7 +556,10 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
     const int cols = std::clamp(tw - bx * kBlockSize, 0, kBlockSize);
     const int rows = std::clamp(th - by * kBlockSize, 0, kBlockSize);
     ts.valid[b] = valid_mask(cols, rows);
-    ts.zmin[b] = ts.zmax[b] = clear;
+    // A block outside the image (a partial tile's) never gets a sample: its
+    // range is empty, so that the tile's range is over all 64 (tile_range).
+    ts.zmin[b] = ts.valid[b] ? clear : INFINITY;
+    ts.zmax[b] = ts.valid[b] ? clear : -INFINITY;
   }
   ts.tile_min = ts.tile_max = clear;
   ts.range_dirty = false;
@@ -875,13 +926,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
       const int blocks = (bx_hi - bx_lo + 1) * (by_hi - by_lo + 1);
       if (hiz && blocks > 4) {
         if (ts.range_dirty) {
-          ts.tile_min = INFINITY;
-          ts.tile_max = -INFINITY;
-          for (int by = 0; by < nby; ++by)
-            for (int bx = 0; bx < nbx; ++bx) {
-              ts.tile_min = std::min(ts.tile_min, ts.zmin[by * kTileBlocks + bx]);
-              ts.tile_max = std::max(ts.tile_max, ts.zmax[by * kTileBlocks + bx]);
-            }
+          tile_range(ts.zmin, ts.zmax, ts.tile_min, ts.tile_max);
           ts.range_dirty = false;
         }
         if (hiz_rejects(func, record_bounds, ts.tile_min, ts.tile_max)) {
