@@ -56,6 +56,7 @@ add_library(catmull
   src/pipeline/renderer.cpp
   src/pipeline/front_end.cpp
   src/pipeline/tiled_path.cpp
+  src/pipeline/record_tiles.cpp
   src/pipeline/msaa.cpp
   src/pipeline/transparency.cpp
   src/raster/block_kernels.cpp

@@ -11,6 +11,7 @@
 
 #include "catmull/limits.h"
 #include "pipeline/msaa.h"
+#include "pipeline/record_tiles.h"
 #include "raster/block_kernels.h"
 #include "raster/edge_function.h"
 #include "shading/shade_batch.h"
@@ -92,9 +93,6 @@ const SetupTriangle& full_triangle(const FrontEndChunk& ch, const BinRecord& t) 
   static const SetupTriangle kNone{};
   return has_stored_triangle(t) ? ch.triangles[t.index] : kNone;
 }
-
-// FrontEndChunk::record_tile of a triangle over more than one tile.
-constexpr uint32_t kSeveralTiles = ~0u;
 
 // Triangles over at most this many pixels of a tile are rasterized pixel by
 // pixel (raster_tile's raster_tiny).
@@ -420,20 +418,17 @@ void TiledPath::bin_chunk(FrontEndChunk& ch, ChunkRecords& cr) const {
   };
   ch.bin_start.assign(tiles + 1, 0);
   // Count, prefix-sum, fill: each bin lists its triangles in order, from
-  // the records the front end made. The count notes the tile of a
-  // triangle inside one (most of them), for the fill.
+  // the records the front end made. record_tiles notes the tile of each
+  // triangle inside one (most of them), for the count and the fill.
+  static_assert(std::has_single_bit(unsigned(kTileSize)));
   cr.record_tile.resize(cr.records.size());
+  const TileGrid grid{width, height, sample_lo_, sample_hi_, tiles_x_, std::countr_zero(unsigned(kTileSize))};
+  record_tiles(cr.records.data(), cr.records.size(), grid, cr.record_tile.data());
   for (size_t i = 0; i < cr.records.size(); ++i) {
-    const BinRecord& r = cr.records[i];
-    const SampleBox box = box_of(r);
-    const int tx = box.min_x / kTileSize, ty = box.min_y / kTileSize;
-    if (tx == box.max_x / kTileSize && ty == box.max_y / kTileSize) {
-      const uint32_t b = uint32_t(ty * tiles_x_ + tx);
-      cr.record_tile[i] = b;
+    if (const uint32_t b = cr.record_tile[i]; b != kSeveralTiles) {
       ++ch.bin_start[b + 1];
     } else {
-      cr.record_tile[i] = kSeveralTiles;
-      for_each_touched_tile(r, [&](size_t b) { ++ch.bin_start[b + 1]; });
+      for_each_touched_tile(cr.records[i], [&](size_t t) { ++ch.bin_start[t + 1]; });
     }
   }
   for (size_t b = 0; b < tiles; ++b) ch.bin_start[b + 1] += ch.bin_start[b];
