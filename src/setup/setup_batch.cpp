@@ -63,14 +63,47 @@ HWY_INLINE void zero_flagged(D di, Corners<D>& c) {
   for (int k = 0; k < 3; ++k) c.x[k] = hn::IfThenZeroElse(flagged, c.x[k]), c.y[k] = hn::IfThenZeroElse(flagged, c.y[k]);
 }
 
+// A group's corners one array a field, staged before any vector reads
+// them (entries past the job's n: zero, flagged): written lane by lane
+// and loaded as a vector right after, a vector waited for its stores to
+// reach the cache (a forward from several stores fails).
+struct StagedCorners {
+  static constexpr size_t kSize = 64 + HWY_MAX_BYTES / sizeof(int32_t);
+  alignas(64) int32_t x[3][kSize], y[3][kSize], flag[kSize], outside[kSize];
+};
+
+HWY_INLINE void stage_corners(const TriageJob& job, size_t padded, StagedCorners& s) {
+  const VertexSlots& vs = job.vertices;
+  for (size_t i = 0; i < padded; ++i) {
+    if (i >= job.n) {
+      for (int k = 0; k < 3; ++k) s.x[k][i] = s.y[k][i] = 0;
+      s.flag[i] = 1;  // past the end: handled by nobody (masked off by the caller)
+      s.outside[i] = 0;
+      continue;
+    }
+    const uint32_t* idx = job.indices + 3 * i;
+    uint8_t oc[3];
+    for (int k = 0; k < 3; ++k) {
+      const uint64_t g = job.vertex_base + idx[k];
+      oc[k] = vs.outcode[g];
+      s.x[k][i] = vs.x[g];
+      s.y[k][i] = vs.y[g];
+    }
+    s.flag[i] = int32_t(oc[0] | oc[1] | oc[2]);
+    s.outside[i] = wholly_outside(oc[0], oc[1], oc[2]);
+  }
+}
+
+// Triangles [first, first + count) of the job, from the staged corners
+// unless the job's corners are consecutive and the vector whole.
 template <class D>
 HWY_INLINE void load_corners(D di, const TriageJob& job, bool consecutive, uint32_t i0, size_t first, size_t count,
-                             Corners<D>& c) {
+                             const StagedCorners* staged, Corners<D>& c) {
   constexpr size_t kMax = HWY_MAX_BYTES / sizeof(int32_t);
   const size_t lanes = hn::Lanes(di);
   const VertexSlots& vs = job.vertices;
-  alignas(64) int32_t vx[3][kMax], vy[3][kMax], flag[kMax], outside[kMax];
   if (consecutive && count == lanes) {
+    alignas(64) int32_t flag[kMax], outside[kMax];
     const uint64_t v = job.vertex_base + i0 + 3 * first;
     hn::LoadInterleaved3(di, vs.x + v, c.x[0], c.x[1], c.x[2]);
     hn::LoadInterleaved3(di, vs.y + v, c.y[0], c.y[1], c.y[2]);
@@ -84,27 +117,9 @@ HWY_INLINE void load_corners(D di, const TriageJob& job, bool consecutive, uint3
     zero_flagged(di, c);
     return;
   }
-  for (size_t i = 0; i < lanes; ++i) {
-    if (i >= count) {
-      for (int k = 0; k < 3; ++k) vx[k][i] = vy[k][i] = 0;
-      flag[i] = 1;  // past the end: handled by nobody (masked off by the caller)
-      outside[i] = 0;
-      continue;
-    }
-    const uint32_t* idx = job.indices + 3 * (first + i);
-    uint8_t oc[3];
-    for (int k = 0; k < 3; ++k) {
-      const uint64_t g = job.vertex_base + idx[k];
-      oc[k] = vs.outcode[g];
-      vx[k][i] = vs.x[g];
-      vy[k][i] = vs.y[g];
-    }
-    flag[i] = int32_t(oc[0] | oc[1] | oc[2]);
-    outside[i] = wholly_outside(oc[0], oc[1], oc[2]);
-  }
-  for (int k = 0; k < 3; ++k) c.x[k] = hn::Load(di, vx[k]), c.y[k] = hn::Load(di, vy[k]);
-  c.flag = hn::Load(di, flag);
-  c.outside = hn::Load(di, outside);
+  for (int k = 0; k < 3; ++k) c.x[k] = hn::LoadU(di, staged->x[k] + first), c.y[k] = hn::LoadU(di, staged->y[k] + first);
+  c.flag = hn::LoadU(di, staged->flag + first);
+  c.outside = hn::LoadU(di, staged->outside + first);
   zero_flagged(di, c);
 }
 
@@ -175,7 +190,8 @@ HWY_INLINE uint64_t outcomes(D d, M flagged, M outside, M degenerate, M culled, 
 
 // Triangles [begin, end) of the job in double lanes, exact for every
 // snapped coordinate; bits of the result as TriageTriangles'.
-uint64_t TriageDouble(const TriageJob& job, bool consecutive, uint32_t i0, size_t begin, size_t end) {
+uint64_t TriageDouble(const TriageJob& job, bool consecutive, uint32_t i0, const StagedCorners* staged, size_t begin,
+                      size_t end) {
   const hn::ScalableTag<double> dd;
   const hn::Rebind<int32_t, decltype(dd)> di;
   const size_t lanes = hn::Lanes(dd);
@@ -187,7 +203,7 @@ uint64_t TriageDouble(const TriageJob& job, bool consecutive, uint32_t i0, size_
   for (size_t first = begin; first < end; first += lanes) {
     const size_t count = std::min(lanes, end - first);
     Corners<std::remove_const_t<decltype(di)>> c;
-    load_corners(di, job, consecutive, i0, first, count, c);
+    load_corners(di, job, consecutive, i0, first, count, staged, c);
     const auto x0 = c.x[0], x1 = c.x[1], x2 = c.x[2], y0 = c.y[0], y1 = c.y[1], y2 = c.y[2];
     const auto flagged_i = hn::Ne(c.flag, izero);  // the scalar front end's
     const auto to_d = [&](auto v) { return hn::PromoteTo(dd, v); };
@@ -266,11 +282,18 @@ uint64_t TriageTriangles(const TriageJob& job) {
   // area is then below 2^27, and the centre test's terms below 2^29, see
   // there); a group with a larger triangle goes to TriageDouble.
   constexpr int32_t kSmall = int32_t{1} << 13;
+  // Staged for every vector that is not a whole one of consecutive corners
+  // (TriageDouble's vectors are half as wide: a multiple of these lanes
+  // covers both).
+  StagedCorners staged_corners;
+  const bool stage = !consecutive || job.n % lanes != 0;
+  if (stage) stage_corners(job, (job.n + lanes - 1) / lanes * lanes, staged_corners);
+  const StagedCorners* staged = stage ? &staged_corners : nullptr;
   uint64_t scalar = 0;
   for (size_t first = 0; first < job.n; first += lanes) {
     const size_t count = std::min(lanes, job.n - first);
     Corners<std::remove_const_t<decltype(di)>> c;
-    load_corners(di, job, consecutive, i0, first, count, c);
+    load_corners(di, job, consecutive, i0, first, count, staged, c);
     const auto x0 = c.x[0], x1 = c.x[1], x2 = c.x[2], y0 = c.y[0], y1 = c.y[1], y2 = c.y[2];
     const auto flagged = hn::Ne(c.flag, izero);  // the scalar front end's
     // (Snapped coordinates lie within 2^25 of each other: these differences
@@ -280,7 +303,7 @@ uint64_t TriageTriangles(const TriageJob& job) {
     const auto small = hn::And(hn::And(hn::Lt(hn::Abs(ex1), lim), hn::Lt(hn::Abs(ex2), lim)),
                                hn::And(hn::Lt(hn::Abs(ey1), lim), hn::Lt(hn::Abs(ey2), lim)));
     if (!hn::AllTrue(di, hn::Or(small, flagged))) {
-      scalar |= TriageDouble(job, consecutive, i0, first, first + count);
+      scalar |= TriageDouble(job, consecutive, i0, staged, first, first + count);
       continue;
     }
     // setup_geometry: area2 = (x1 - x0)(y2 - y0) - (x2 - x0)(y1 - y0).
@@ -366,23 +389,28 @@ uint64_t RecordPlanesTarget(const uint32_t* indices, size_t n, uint64_t vertex_b
   }
   const auto sc = hn::Set(dd, 1.0 / kSubpixelScale);
   const auto one = hn::Set(dd, 1.0);
+  // Every made triangle's corners first, one array a field (lanes past
+  // `count` up to a whole vector: the first triangle again, results
+  // dropped), and only then the vectors: loaded right after the scalar
+  // stores that wrote them, a vector waited for those stores to reach the
+  // cache (a forward from several stores fails), a sixth of this kernel.
+  alignas(64) int32_t cx[3][64 + kMax], cy[3][64 + kMax];
+  alignas(64) float cr[3][64 + kMax], cz[3][64 + kMax];
+  const size_t padded = (count + lanes - 1) / lanes * lanes;
+  for (size_t i = 0; i < padded; ++i) {
+    const uint32_t* idx = indices + 3 * list[i < count ? i : 0];
+    for (int k = 0; k < 3; ++k) {
+      const uint64_t g = vertex_base + idx[k];
+      cx[k][i] = vs.x[g], cy[k][i] = vs.y[g], cr[k][i] = vs.r[g], cz[k][i] = vs.depth[g];
+    }
+  }
   for (size_t first = 0; first < count; first += lanes) {
     const size_t live = std::min(lanes, count - first);
-    // The corners (lanes past `live`: a valid triangle, results dropped).
-    alignas(64) int32_t cx[3][kMax], cy[3][kMax];
-    alignas(64) float cr[3][kMax], cz[3][kMax];
-    for (size_t i = 0; i < lanes; ++i) {
-      const uint32_t* idx = indices + 3 * list[first + (i < live ? i : 0)];
-      for (int k = 0; k < 3; ++k) {
-        const uint64_t g = vertex_base + idx[k];
-        cx[k][i] = vs.x[g], cy[k][i] = vs.y[g], cr[k][i] = vs.r[g], cz[k][i] = vs.depth[g];
-      }
-    }
     hn::Vec<decltype(di)> x[3], y[3];
     hn::Vec<decltype(df)> r[3], z[3];
     for (int k = 0; k < 3; ++k) {
-      x[k] = hn::Load(di, cx[k]), y[k] = hn::Load(di, cy[k]);
-      r[k] = hn::Load(df, cr[k]), z[k] = hn::Load(df, cz[k]);
+      x[k] = hn::Load(di, cx[k] + first), y[k] = hn::Load(di, cy[k] + first);
+      r[k] = hn::Load(df, cr[k] + first), z[k] = hn::Load(df, cz[k] + first);
     }
     // setup_geometry: area2 = (x1 - x0)(y2 - y0) - (x2 - x0)(y1 - y0), exact
     // in double; clockwise on screen is (0, 1, 2), or (0, 2, 1) where
@@ -417,10 +445,10 @@ uint64_t RecordPlanesTarget(const uint32_t* indices, size_t n, uint64_t vertex_b
     hn::Store(bx, di, obx), hn::Store(by, di, oby), hn::Store(ex, di, oex), hn::Store(ey, di, oey);
     for (size_t i = 0; i < live; ++i) {
       RecordPlanes& o = out[list[first + i]];
-      o.x[0] = cx[0][i], o.x[1] = obx[i], o.x[2] = oex[i];
-      o.y[0] = cy[0][i], o.y[1] = oby[i], o.y[2] = oey[i];
-      o.depth = Plane{cz[0][i], zdx[i], zdy[i]};
-      o.inv_w = Plane{cr[0][i], rdx[i], rdy[i]};
+      o.x[0] = cx[0][first + i], o.x[1] = obx[i], o.x[2] = oex[i];
+      o.y[0] = cy[0][first + i], o.y[1] = oby[i], o.y[2] = oey[i];
+      o.depth = Plane{cz[0][first + i], zdx[i], zdy[i]};
+      o.inv_w = Plane{cr[0][first + i], rdx[i], rdy[i]};
     }
   }
   return made;
