@@ -99,21 +99,23 @@ HWY_INLINE void stage_corners(const TriageJob& job, size_t padded, StagedCorners
 template <class D>
 HWY_INLINE void load_corners(D di, const TriageJob& job, bool consecutive, uint32_t i0, size_t first, size_t count,
                              const StagedCorners* staged, Corners<D>& c) {
-  constexpr size_t kMax = HWY_MAX_BYTES / sizeof(int32_t);
   const size_t lanes = hn::Lanes(di);
   const VertexSlots& vs = job.vertices;
   if (consecutive && count == lanes) {
-    alignas(64) int32_t flag[kMax], outside[kMax];
     const uint64_t v = job.vertex_base + i0 + 3 * first;
     hn::LoadInterleaved3(di, vs.x + v, c.x[0], c.x[1], c.x[2]);
     hn::LoadInterleaved3(di, vs.y + v, c.y[0], c.y[1], c.y[2]);
-    const uint8_t* oc = vs.outcode + v;
-    for (size_t i = 0; i < lanes; ++i) {
-      flag[i] = oc[3 * i] | oc[3 * i + 1] | oc[3 * i + 2];
-      outside[i] = wholly_outside(oc[3 * i], oc[3 * i + 1], oc[3 * i + 2]);
-    }
-    c.flag = hn::Load(di, flag);
-    c.outside = hn::Load(di, outside);
+    // The outcodes likewise, in bytes (wholly_outside's tests lane by lane).
+    const hn::Rebind<uint8_t, D> d8;
+    hn::Vec<decltype(d8)> a, b, e;
+    hn::LoadInterleaved3(d8, vs.outcode + v, a, b, e);
+    const auto any = hn::Or(hn::Or(a, b), e), all = hn::And(hn::And(a, b), e);
+    const auto zero8 = hn::Zero(d8);
+    const auto finite = hn::Eq(hn::And(any, hn::Set(d8, uint8_t(kOutcodeNonFinite))), zero8);
+    const auto shared = hn::Ne(hn::And(all, hn::Set(d8, uint8_t(kOutcodePlanes))), zero8);
+    const hn::RebindToUnsigned<D> du;
+    c.flag = hn::BitCast(di, hn::PromoteTo(du, any));
+    c.outside = hn::BitCast(di, hn::PromoteTo(du, hn::IfThenElseZero(hn::And(finite, shared), hn::Set(d8, uint8_t(1)))));
     zero_flagged(di, c);
     return;
   }
