@@ -127,9 +127,11 @@ struct RenderOptions {
   // RenderStats::fragments on the fast path: also count the samples of the
   // triangles that hierarchical Z hides in a whole tile, or in a few blocks
   // at once, before their blocks are visited (hiz_tiles_rejected counts
-  // those parts). Counting them walks each one's rows, about 8% of a frame
-  // with heavy overdraw, so it is off by default, as a GPU counts nothing
-  // without a statistics query: then `fragments` leaves those samples out.
+  // those parts), and in single blocks (hiz_blocks_rejected). Counting them
+  // walks each one's rows and takes each hidden block's coverage, about 10%
+  // of a frame with heavy overdraw, so it is off by default, as a GPU
+  // counts nothing without a statistics query: then `fragments` leaves
+  // those samples out.
   // The reference and scanline paths (no hierarchical Z) count every
   // covered sample either way; the image never depends on it. The CLI's
   // --stats turns it on.

@@ -25,8 +25,8 @@ struct RenderStats {
   uint64_t triangles_empty = 0;
   uint64_t triangles_rasterized = 0; // set up and sent to the rasterizer (after clipping)
   // Samples covered. The fast path leaves out those of the triangle parts
-  // hierarchical Z rejects whole (hiz_tiles_rejected) unless
-  // RenderOptions::count_hidden_fragments is set.
+  // hierarchical Z rejects whole (hiz_tiles_rejected, hiz_blocks_rejected)
+  // unless RenderOptions::count_hidden_fragments is set.
   uint64_t fragments = 0;
   uint64_t fragments_shaded = 0;     // samples that passed the depth test
   // Colour shader runs: one per shaded sample at 1x and under SSAA (less
@@ -42,7 +42,8 @@ struct RenderStats {
   // The fast path's savings (0 on the reference path). Hierarchical Z's
   // rejections from depth ranges alone, no sample tested (off with the
   // overdraw AOV, which counts samples at every depth): a triangle's part
-  // of a 64x64 tile, and an 8x8 block a triangle covers.
+  // of a 64x64 tile, and an 8x8 block of a triangle's bounding box (one it
+  // covers when RenderOptions::count_hidden_fragments is set).
   uint64_t hiz_tiles_rejected = 0;
   uint64_t hiz_blocks_rejected = 0;
   // SetupTriangles built by setup on demand: once per tile in which a

@@ -1032,6 +1032,12 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
             crossing_count += int(e0 + off_min[k] < 0);
           }
           if (outside) continue;
+          // Hierarchical Z per block: first, unless the hidden samples are
+          // counted (then after the coverage, below).
+          if (hiz && !count_hidden_fragments && hiz_rejects(func, record_bounds, ts.zmin[b], ts.zmax[b])) {
+            ++counters.hiz_blocks;
+            continue;
+          }
           uint64_t cover = ts.valid[b];
           if (crossing_count) cover &= kernels.coverage(crossing, crossing_count);
           if (cover == 0) continue;
@@ -1049,7 +1055,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
               ++fb.overdraw[size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize)];
             }
           }
-          if (hiz && hiz_rejects(func, record_bounds, ts.zmin[b], ts.zmax[b])) {
+          if (hiz && count_hidden_fragments && hiz_rejects(func, record_bounds, ts.zmin[b], ts.zmax[b])) {
             ++counters.hiz_blocks;
             continue;
           }
