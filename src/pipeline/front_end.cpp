@@ -32,6 +32,16 @@ const std::array<uint32_t, 3 * kTriageGroup> kGroupCorners = [] {
 // Splits [0, n) into `parts` contiguous ranges; range k.
 inline uint64_t split(uint64_t n, int parts, int k) { return n * uint64_t(k) / uint64_t(parts); }
 
+// The first triangle of chunk k of `parts` over n: n (1 - (1 - k/parts)^2),
+// so that chunks shrink from twice the average to a small last one. The
+// threads take chunks in order, and the one that takes the last waits
+// for none: equal chunks left the other thread idle for about one chunk
+// at the end of each frame's setup (1-2% of the engine model's frame).
+inline uint64_t chunk_start(uint64_t n, int parts, int k) {
+  const uint64_t rest = uint64_t(parts - k);
+  return n - n * rest * rest / (uint64_t(parts) * uint64_t(parts));
+}
+
 }  // namespace
 
 RenderStats FrontEnd::stats() const {
@@ -127,7 +137,8 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
     ChunkRecords& records = thread_records_[size_t(k)];
     records.most = 0;
     for (int c = next_chunk_.fetch_add(1); c < chunk_count; c = next_chunk_.fetch_add(1)) {
-      setup_chunk(f, chunks_[size_t(c)], records.records, split(nt, chunk_count, c), split(nt, chunk_count, c + 1));
+      setup_chunk(f, chunks_[size_t(c)], records.records, chunk_start(nt, chunk_count, c),
+                  chunk_start(nt, chunk_count, c + 1));
       records.most = std::max(records.most, records.records.size());
       if (hook.fn) hook.fn(hook.context, chunks_[size_t(c)], records);
     }

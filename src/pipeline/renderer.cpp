@@ -321,11 +321,11 @@ Result<RenderStats> Renderer::render(const Scene& scene, const Camera& camera,
     fe.params.sample_lo = std::min({fe.params.sample_lo, fc.sample_x[s], fc.sample_y[s]});
     fe.params.sample_hi = std::max({fe.params.sample_hi, fc.sample_x[s], fc.sample_y[s]});
   }
-  // Chunks of ~4k triangles, at least one and at most 8 per thread: small
-  // enough that the last chunk taken leaves little idle time (a chunk's
-  // setup costs 0.4 to 1.9 ms on the engine model at 2 threads), few
-  // enough that each tile's walk over the chunks is cheap (32 chunks made
-  // the 1M soup 2% slower).
+  // Chunks of ~4k triangles on average, at least one and at most 8 per
+  // thread, shrinking towards the end (FrontEnd::run): small enough that
+  // the last chunk taken leaves little idle time, few enough that each
+  // tile's walk over the chunks is cheap (32 chunks made the 1M soup 2%
+  // slower).
   uint64_t total = 0;
   for (const Mesh& mesh : scene.meshes) total += mesh.triangle_count();
   const int chunk_count = int(std::clamp<uint64_t>((total + 4095) / 4096, uint64_t(threads), uint64_t(threads) * 8));
