@@ -1106,8 +1106,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
           } else if (textured) {
             write_ids(x0, y0, pass, t.id);
             open_segment();
-            const int n = block_texture_points(&full.var[kVarUv].v0, &full.var[kVarUv + 1].v0, &full.inv_w.v0,
-                                               args.fx, args.fy, fc.perspective, pass, ts.pt, tex_n);
+            const int n = kernels.texture_points(&full.var[kVarUv].v0, &full.var[kVarUv + 1].v0, &full.inv_w.v0,
+                                                 args.fx, args.fy, fc.perspective, pass, &ts.pt, tex_n);
             add_block(x0, y0, pass, n);
             if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
               for (uint64_t m = pass; m; m &= m - 1) {

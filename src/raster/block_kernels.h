@@ -111,8 +111,10 @@ void block_fill_rows(uint32_t* out, size_t stride, uint64_t mask, uint32_t value
 int block_expand_rows(const uint32_t* src, uint64_t mask, uint32_t* out, size_t stride);
 
 // The kernels a tile calls on every block (block_coverage, block_depth,
-// block_points, block_fill, block_match, block_fill_rows, block_expand_rows: the same
-// functions), looked up once for the chosen SIMD target: each
+// block_points, block_fill, block_match, block_fill_rows, block_expand_rows,
+// block_texture_points: the same functions; texture_points without
+// block_texture_points' test of an empty `pass`), looked up once for the
+// chosen SIMD target: each
 // HWY_DYNAMIC_DISPATCH is a call into libhwy and an atomic load. Valid
 // until the target changes (set_simd_target).
 struct BlockKernels {
@@ -124,6 +126,8 @@ struct BlockKernels {
   uint64_t (*match)(const uint32_t* block, uint32_t value);
   void (*fill_rows)(uint32_t* out, size_t stride, uint64_t mask, uint32_t value);
   int (*expand_rows)(const uint32_t* src, uint64_t mask, uint32_t* out, size_t stride);
+  int (*texture_points)(const float* u_plane, const float* v_plane, const float* w_plane, int32_t fx, int32_t fy,
+                        bool perspective, uint64_t pass, TexturePoints* out, int at);
 };
 BlockKernels block_kernels();
 
