@@ -1092,8 +1092,8 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
             }
             if (simd_eye_depth) {
               // The common visibility output: eye depth w of a perspective camera.
-              block_reciprocal(t.inv_w.v0, t.inv_w.dvdx, t.inv_w.dvdy, args.fx, args.fy, pass, depth_at(x0, y0),
-                               size_t(kTileSize));
+              kernels.reciprocal(t.inv_w.v0, t.inv_w.dvdx, t.inv_w.dvdy, args.fx, args.fy, pass, depth_at(x0, y0),
+                                 size_t(kTileSize));
             } else if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
               for (uint64_t m = pass; m; m &= m - 1) {
                 const int p = std::countr_zero(m);

@@ -510,7 +510,8 @@ BlockKernels block_kernels() {
   return BlockKernels{HWY_DISPATCH_TABLE(BlockCoverage)[i], HWY_DISPATCH_TABLE(BlockDepthTest)[i],
                       HWY_DISPATCH_TABLE(BlockPoints)[i], HWY_DISPATCH_TABLE(BlockFill)[i],
                       HWY_DISPATCH_TABLE(BlockMatch)[i], HWY_DISPATCH_TABLE(BlockFillRows)[i],
-                      HWY_DISPATCH_TABLE(BlockExpandRows)[i], HWY_DISPATCH_TABLE(BlockTexturePoints)[i]};
+                      HWY_DISPATCH_TABLE(BlockExpandRows)[i], HWY_DISPATCH_TABLE(BlockTexturePoints)[i],
+                      HWY_DISPATCH_TABLE(BlockReciprocal)[i]};
 }
 
 void block_fill_rows(uint32_t* out, size_t stride, uint64_t mask, uint32_t value) {

@@ -112,8 +112,9 @@ int block_expand_rows(const uint32_t* src, uint64_t mask, uint32_t* out, size_t 
 
 // The kernels a tile calls on every block (block_coverage, block_depth,
 // block_points, block_fill, block_match, block_fill_rows, block_expand_rows,
-// block_texture_points: the same functions; texture_points without
-// block_texture_points' test of an empty `pass`), looked up once for the
+// block_texture_points, block_reciprocal: the same functions;
+// texture_points without block_texture_points' test of an empty `pass`),
+// looked up once for the
 // chosen SIMD target: each
 // HWY_DYNAMIC_DISPATCH is a call into libhwy and an atomic load. Valid
 // until the target changes (set_simd_target).
@@ -128,6 +129,8 @@ struct BlockKernels {
   int (*expand_rows)(const uint32_t* src, uint64_t mask, uint32_t* out, size_t stride);
   int (*texture_points)(const float* u_plane, const float* v_plane, const float* w_plane, int32_t fx, int32_t fy,
                         bool perspective, uint64_t pass, TexturePoints* out, int at);
+  void (*reciprocal)(float v0, float dvdx, float dvdy, int32_t fx, int32_t fy, uint64_t mask, float* out,
+                     size_t stride);
 };
 BlockKernels block_kernels();
 
