@@ -114,10 +114,9 @@ int block_expand_rows(const uint32_t* src, uint64_t mask, uint32_t* out, size_t 
 // block_points, block_fill, block_match, block_fill_rows, block_expand_rows,
 // block_texture_points, block_reciprocal: the same functions;
 // texture_points without block_texture_points' test of an empty `pass`),
-// looked up once for the
-// chosen SIMD target: each
-// HWY_DYNAMIC_DISPATCH is a call into libhwy and an atomic load. Valid
-// until the target changes (set_simd_target).
+// looked up once for the chosen SIMD target: each HWY_DYNAMIC_DISPATCH is
+// a call into libhwy and an atomic load. Valid until the target changes
+// (set_simd_target).
 struct BlockKernels {
   uint64_t (*coverage)(const BlockEdge* edges, int count);
   uint64_t (*depth)(const BlockDepth& args, uint64_t cover, float* z, float zrange[2]);
