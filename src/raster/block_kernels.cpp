@@ -177,6 +177,11 @@ HWY_INLINE uint64_t depth_test(const BlockDepth& a, uint64_t cover, float* z, fl
   // without a covered lane, then those without a passing one: over twice
   // as many vectors a block, skipping saves more than it mispredicts.
   constexpr bool kEveryVector = hn::MaxLanes(df) >= 16;
+  // The sides of the range that kFunc's hierarchical-Z test reads (the
+  // min for greater, the max for less, both for equal); the other is
+  // reported infinite, which costs no reduction across the lanes.
+  constexpr bool kLo = kFunc == DepthFunc::kEqual || kFunc == DepthFunc::kGreater || kFunc == DepthFunc::kGEqual;
+  constexpr bool kHi = kFunc == DepthFunc::kEqual || kFunc == DepthFunc::kLess || kFunc == DepthFunc::kLEqual;
   const auto inf = hn::Set(df, INFINITY), ninf = hn::Set(df, -INFINITY);
   auto lo = inf, hi = ninf;
   uint64_t pass_bits = 0;
@@ -207,15 +212,15 @@ HWY_INLINE uint64_t depth_test(const BlockDepth& a, uint64_t cover, float* z, fl
       hn::Store(kept, df, z + v);
       if constexpr (kEveryVector) {
         const auto nan = hn::IsNaN(kept);
-        lo = hn::Min(lo, hn::IfThenElse(nan, ninf, kept));
-        hi = hn::Max(hi, hn::IfThenElse(nan, inf, kept));
+        if constexpr (kLo) lo = hn::Min(lo, hn::IfThenElse(nan, ninf, kept));
+        if constexpr (kHi) hi = hn::Max(hi, hn::IfThenElse(nan, inf, kept));
       }
     }
   }
   if (a.write && pass_bits) {
     if constexpr (kEveryVector) {
-      zrange[0] = hn::GetLane(hn::MinOfLanes(df, lo));
-      zrange[1] = hn::GetLane(hn::MaxOfLanes(df, hi));
+      zrange[0] = kLo ? hn::GetLane(hn::MinOfLanes(df, lo)) : -INFINITY;
+      zrange[1] = kHi ? hn::GetLane(hn::MaxOfLanes(df, hi)) : INFINITY;
     } else {
       range_of(df, z, zrange);  // (skipped vectors count too)
     }

@@ -37,7 +37,10 @@ struct BlockDepth {
 // Depth test of the samples in `cover` against z[0..63] (the block's stored
 // depths, 64-byte aligned); returns the samples that pass and, with
 // args.write, stores their depth. zrange[0..1] receives the stored min and
-// max after the call (NaN counts as -inf for the min and +inf for the max).
+// max after the call (NaN counts as -inf for the min and +inf for the max):
+// with 16 lanes only the side hierarchical Z reads under args.func (the
+// min for greater and gequal, the max for less and lequal, both for
+// equal), the other -inf or +inf.
 uint64_t block_depth(const BlockDepth& args, uint64_t cover, float* z, float zrange[2]);
 
 // Min and max of z[0..63] (64-byte aligned), NaN as in block_depth.
