@@ -919,9 +919,11 @@ bool cached_constant_colour(const ShadeBatch& b, const Lighting& lighting, uint3
 // The per-batch values, only those `mode` reads (a detailed model's
 // batches are a few fragments each: their square roots and divisions are
 // not made for nothing).
-BatchContext make_context(const SetupTriangle& t, const Lighting& lighting, Shading mode) {
+// What a batch context holds of the frame alone (the lighting, the sRGB
+// encode); its triangle's fields empty (make_context fills them).
+BatchContext lighting_context(const Lighting& lighting, Shading mode) {
   BatchContext c;
-  c.tri = &t;
+  c.tri = nullptr;
   c.light_dir = lighting.light_dir;
   c.eye = lighting.eye;
   c.half_inf = glm::vec3(0.0f);
@@ -931,10 +933,19 @@ BatchContext make_context(const SetupTriangle& t, const Lighting& lighting, Shad
     c.half_inf = inf.h;
     c.sqrt_b_inf = inf.sqrt_b;
   }
-  c.normal_sign = t.back_facing ? -0.0f : 0.0f;
+  c.normal_sign = 0.0f;
   c.unit_normal = glm::vec3(0.0f);
   c.n_dot_l = c.sqrt_a = 0.0f;
   c.unit_a = false;
+  c.srgb = &srgb_tables();
+  c.srgb_gather = srgb_gathers();
+  return c;
+}
+
+BatchContext make_context(const SetupTriangle& t, const Lighting& lighting, Shading mode) {
+  BatchContext c = lighting_context(lighting, mode);
+  c.tri = &t;
+  c.normal_sign = t.back_facing ? -0.0f : 0.0f;
   if (t.constant_normal) {
     const glm::vec3 raw(t.var[kVarNormal].v0, t.var[kVarNormal + 1].v0, t.var[kVarNormal + 2].v0);
     if (mode == Shading::kBlinn) {
@@ -948,8 +959,6 @@ BatchContext make_context(const SetupTriangle& t, const Lighting& lighting, Shad
       c.unit_normal = safe_normalize(raw);
     }
   }
-  c.srgb = &srgb_tables();
-  c.srgb_gather = srgb_gathers();
   return c;
 }
 
@@ -1000,13 +1009,7 @@ int add_owner(OwnerTable& table, const SetupTriangle& t) {
 void shade_owners(const ShadeBatch& b, const OwnerTable& table, const int32_t* owner, const float* dx,
                   const float* dy, int n, uint32_t* rgba) {
   if (n <= 0) return;
-  const Lighting& lighting = lighting_of(b);
-  BatchContext c;
-  c.tri = nullptr;
-  c.light_dir = lighting.light_dir;
-  c.eye = lighting.eye;
-  c.srgb = &srgb_tables();
-  c.srgb_gather = srgb_gathers();
+  const BatchContext c = lighting_context(lighting_of(b), b.mode);
   HWY_DYNAMIC_DISPATCH(ShadeOwnersTarget)(c, OwnersJob{&table, owner, dx, dy, size_t(n), rgba});
 }
 
