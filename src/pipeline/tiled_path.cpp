@@ -1,3 +1,17 @@
+// The fast path's raster stage (tiled_path.h). raster_tile, which walks a
+// tile's records block by block, is compiled once per SIMD target
+// (Highway's foreach_target, as the kernel files are), with the block
+// kernels (block_kernels-inl.h) inline: everything else here is compiled
+// once.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "pipeline/tiled_path.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
+#include "raster/block_kernels-inl.h"
+
+#ifndef CATMULL_PIPELINE_TILED_PATH_ONCE_
+#define CATMULL_PIPELINE_TILED_PATH_ONCE_
 #include "pipeline/tiled_path.h"
 
 #include <algorithm>
@@ -19,6 +33,11 @@
 
 namespace catmull::detail {
 
+// (The helpers raster_tile calls per record or per block are always
+// inlined, so that each target's raster_tile has its own copy in its own
+// instructions: called out of line, their SSE code ran after the AVX-512
+// loop's without a vzeroupper between, and the first SSE instruction of
+// each call stalled; the frame took twice as long.)
 namespace {
 
 constexpr int kTileBlocks = kTileSize / kBlockSize;  // blocks per tile side
@@ -40,7 +59,7 @@ struct PixelEdge {
   int32_t dx, dy;
 };
 
-PixelEdge pixel_edge(const BinRecord& t, int k) {
+[[gnu::always_inline]] inline PixelEdge pixel_edge(const BinRecord& t, int k) {
   const int k1 = k == 2 ? 0 : k + 1;
   const Edge e{t.x[k], t.y[k], int64_t(t.x[k1]) - t.x[k], int64_t(t.y[k1]) - t.y[k]};
   PixelEdge p;
@@ -57,15 +76,15 @@ struct EdgeFns {
   PixelEdgeFn fn[3];
   operator const PixelEdgeFn*() const { return fn; }
 };
-inline EdgeFns edge_fns(const PixelEdge e[3]) {
+[[gnu::always_inline]] inline EdgeFns edge_fns(const PixelEdge e[3]) {
   return {{{e[0].e00, e[0].a, e[0].b}, {e[1].e00, e[1].a, e[1].b}, {e[2].e00, e[2].a, e[2].b}}};
 }
 
 // Smallest and largest of e0 + a * i + b * j over i in [0, w], j in [0, h].
-inline int64_t edge_min(int64_t e0, int64_t a, int64_t b, int w, int h) {
+[[gnu::always_inline]] inline int64_t edge_min(int64_t e0, int64_t a, int64_t b, int w, int h) {
   return e0 + std::min<int64_t>(0, a * w) + std::min<int64_t>(0, b * h);
 }
-inline int64_t edge_max(int64_t e0, int64_t a, int64_t b, int w, int h) {
+[[gnu::always_inline]] inline int64_t edge_max(int64_t e0, int64_t a, int64_t b, int w, int h) {
   return e0 + std::max<int64_t>(0, a * w) + std::max<int64_t>(0, b * h);
 }
 
@@ -89,9 +108,9 @@ inline bool edges_reach(const BinRecord& r, int x0, int y0, int x1, int y1) {
 // (kNoSetupTriangle: visibility rendering that reads nothing else) gives a
 // zeroed stand-in, never read, so that no path forms a reference past the
 // end of ch.triangles. (A kSetupOnDemand record's is built by raster_tile.)
-const SetupTriangle& full_triangle(const FrontEndChunk& ch, const BinRecord& t) {
-  static const SetupTriangle kNone{};
-  return has_stored_triangle(t) ? ch.triangles[t.index] : kNone;
+const SetupTriangle kNoSetupTriangleStandIn{};  // (at namespace scope: no guard on each read)
+[[gnu::always_inline]] inline const SetupTriangle& full_triangle(const FrontEndChunk& ch, const BinRecord& t) {
+  return has_stored_triangle(t) ? ch.triangles[t.index] : kNoSetupTriangleStandIn;
 }
 
 // Triangles over at most this many pixels of a tile are rasterized pixel by
@@ -109,7 +128,7 @@ const bool kHardwarePopcount = [] {
   return __builtin_cpu_supports("popcnt") != 0;
 }();
 #endif
-inline int bit_count(uint64_t m) {
+[[gnu::always_inline]] inline int bit_count(uint64_t m) {
 #if defined(__POPCNT__)
   return __builtin_popcountll(m);
 #else
@@ -128,7 +147,7 @@ inline int bit_count(uint64_t m) {
 }
 
 // Pixels of a block that lie in the image: `cols` columns and `rows` rows.
-inline uint64_t valid_mask(int cols, int rows) {
+[[gnu::always_inline]] inline uint64_t valid_mask(int cols, int rows) {
   const uint64_t row = (uint64_t{1} << cols) - 1;
   uint64_t m = 0;
   for (int r = 0; r < rows; ++r) m |= row << (8 * r);
@@ -141,7 +160,7 @@ inline uint64_t valid_mask(int cols, int rows) {
 struct DepthBounds {
   float lo, hi;
 };
-inline DepthBounds depth_bounds(const BinRecord& t, int x0, int y0, int w, int h) {
+[[gnu::always_inline]] inline DepthBounds depth_bounds(const BinRecord& t, int x0, int y0, int w, int h) {
   const Plane& pl = t.depth;
   const double dx0 = double(sample_fixed(x0) - t.x[0]) / kSubpixelScale;
   const double dy0 = double(sample_fixed(y0) - t.y[0]) / kSubpixelScale;
@@ -180,7 +199,7 @@ inline DepthBounds depth_bounds(const BinRecord& t, int x0, int y0, int w, int h
 // time in four chains (one chain of 64 dependent minimums was 1-2% of a
 // frame: it runs after every record that writes depth, for the next one
 // that covers more than four blocks).
-inline void tile_range(const float* zmin, const float* zmax, float& lo, float& hi) {
+[[gnu::always_inline]] inline void tile_range(const float* zmin, const float* zmax, float& lo, float& hi) {
 #if defined(__SSE2__)
   __m128 mn[4], mx[4];
   for (int j = 0; j < 4; ++j) {
@@ -210,7 +229,7 @@ inline void tile_range(const float* zmin, const float* zmax, float& lo, float& h
 
 // True when no sample of depth in [b.lo, b.hi] can pass `func` against
 // stored depths in [smin, smax].
-inline bool hiz_rejects(DepthFunc func, DepthBounds b, float smin, float smax) {
+[[gnu::always_inline]] inline bool hiz_rejects(DepthFunc func, DepthBounds b, float smin, float smax) {
   switch (func) {
     case DepthFunc::kNever: return true;
     case DepthFunc::kLess: return b.lo >= smax;
@@ -231,7 +250,7 @@ inline bool hiz_rejects(DepthFunc func, DepthBounds b, float smin, float smax) {
 // layers. A streamed line must be whole: one written in part costs the
 // memory a read-modify-write (16-byte-misaligned rows wrote at a quarter of
 // the speed of aligned ones). (for_each_tile fences before the join.)
-inline void stream_copy(void* dst, const void* src, size_t bytes) {
+[[gnu::always_inline]] inline void stream_copy(void* dst, const void* src, size_t bytes) {
 #if defined(__SSE2__)
   auto* d = static_cast<uint8_t*>(dst);
   const auto* s = static_cast<const uint8_t*>(src);
@@ -483,16 +502,54 @@ void TiledPath::raster(const FrameContext& fc, const FrontEnd& front_end, const 
   });
 }
 
-void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
-                            const std::vector<FrontEndChunk>& chunks, int tile, TileState& ts,
-                            ThreadCounters& counters) const {
+}  // namespace catmull::detail
+#endif  // CATMULL_PIPELINE_TILED_PATH_ONCE_
+
+HWY_BEFORE_NAMESPACE();
+namespace catmull::detail {
+namespace HWY_NAMESPACE {
+
+// The block kernels raster_tile calls, BlockKernels' names, this target's
+// functions called directly.
+struct TileKernels {
+  static HWY_INLINE uint64_t coverage(const BlockEdge* edges, int count) { return BlockCoverage(edges, count); }
+  static HWY_INLINE uint64_t depth(const BlockDepth& args, uint64_t cover, float* z, float zrange[2]) {
+    return BlockDepthTest(args, cover, z, zrange);
+  }
+  static HWY_INLINE int points(int32_t fx, int32_t fy, int32_t pixel0, int32_t pixel_stride, uint64_t pass,
+                               float* dx, float* dy, int32_t* pixel) {
+    return BlockPoints(fx, fy, pixel0, pixel_stride, pass, dx, dy, pixel);
+  }
+  static HWY_INLINE void fill(uint32_t* block, uint64_t mask, uint32_t value) { BlockFill(block, mask, value); }
+  static HWY_INLINE uint64_t match(const uint32_t* block, uint32_t value) { return BlockMatch(block, value); }
+  static HWY_INLINE void fill_rows(uint32_t* out, size_t stride, uint64_t mask, uint32_t value) {
+    BlockFillRows(out, stride, mask, value);
+  }
+  static HWY_INLINE int expand_rows(const uint32_t* src, uint64_t mask, uint32_t* out, size_t stride) {
+    return BlockExpandRows(src, mask, out, stride);
+  }
+  static HWY_INLINE int texture_points(const float* u_plane, const float* v_plane, const float* w_plane, int32_t fx,
+                                       int32_t fy, bool perspective, uint64_t pass, TexturePoints* out, int at) {
+    return BlockTexturePoints(u_plane, v_plane, w_plane, fx, fy, perspective, pass, out, at);
+  }
+  static HWY_INLINE void reciprocal(float v0, float dvdx, float dvdy, int32_t fx, int32_t fy, uint64_t mask,
+                                    float* out, size_t stride) {
+    BlockReciprocal(v0, dvdx, dvdy, fx, fy, mask, out, stride);
+  }
+};
+
+}  // namespace HWY_NAMESPACE
+
+template <>
+void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext& fc, const FrontEnd& front_end,
+                                                             const std::vector<FrontEndChunk>& chunks, int tile,
+                                                             TileState& ts, ThreadCounters& counters) const {
   Framebuffer& fb = *fc.fb;
   const RenderOptions& o = *fc.options;
   const int tx0 = (tile % tiles_x_) * kTileSize;
   const int ty0 = (tile / tiles_x_) * kTileSize;
   const int tw = std::min(kTileSize, width_ - tx0);
   const int th = std::min(kTileSize, height_ - ty0);
-  write_out(ts);  // the previous tile, before ts is reused
 
   // Clear the tile's part of every target (prepare_framebuffer only sized
   // them); the colour and depth are kept in `ts` and written out at the end.
@@ -539,7 +596,7 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
   auto aov_at = [&](int x, int y) {
     return AovSlots{depth_at(x, y), id_aov ? ts.id + tile_index(x, y) : nullptr};
   };
-  const BlockKernels kernels = block_kernels();  // (looked up once, not per block)
+  const HWY_NAMESPACE::TileKernels kernels;  // (this target's, inline)
   // The id AOV of the pixels `pass` of the block at (x0, y0).
   auto write_ids = [&](int x0, int y0, uint64_t pass, uint32_t id) {
     if (id_aov) kernels.fill_rows(ts.id + tile_index(x0, y0), size_t(kTileSize), pass, id);
@@ -1145,6 +1202,30 @@ void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
   ts.pending_fb = &fb;
 }
 
+namespace HWY_NAMESPACE {
+
+void RasterTileTarget(const TiledPath& path, const FrameContext& fc, const FrontEnd& front_end,
+                      const std::vector<FrontEndChunk>& chunks, int tile, TiledPath::TileState& ts,
+                      ThreadCounters& counters) {
+  path.raster_tile_with<TileKernels>(fc, front_end, chunks, tile, ts, counters);
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace catmull::detail
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace catmull::detail {
+
+HWY_EXPORT(RasterTileTarget);
+
+void TiledPath::raster_tile(const FrameContext& fc, const FrontEnd& front_end,
+                            const std::vector<FrontEndChunk>& chunks, int tile, TileState& ts,
+                            ThreadCounters& counters) const {
+  write_out(ts);  // the previous tile, before ts is reused (here: it is baseline code)
+  HWY_DYNAMIC_DISPATCH(RasterTileTarget)(*this, fc, front_end, chunks, tile, ts, counters);
+}
+
 void TiledPath::write_out(TileState& ts) const {
   if (ts.pending_tile < 0) return;
   Framebuffer& fb = *ts.pending_fb;
@@ -1423,3 +1504,4 @@ void TiledPath::raster_msaa_tile(const FrameContext& fc, const std::vector<Front
 }
 
 }  // namespace catmull::detail
+#endif  // HWY_ONCE

@@ -65,7 +65,16 @@ class TiledPath {
 
   struct TileState;
 
+  // raster_tile's body, one explicit specialization per SIMD target
+  // (tiled_path.cpp), K that target's block kernels, called inline; not
+  // defined for any other K.
+  template <class K>
+  void raster_tile_with(const FrameContext& fc, const FrontEnd& front_end, const std::vector<FrontEndChunk>& chunks,
+                        int tile, TileState& ts, ThreadCounters& counters) const;
+
  private:
+  // The tile's records walked into ts and fc.fb, on the chosen SIMD
+  // target's raster_tile_with.
   void raster_tile(const FrameContext& fc, const FrontEnd& front_end, const std::vector<FrontEndChunk>& chunks,
                    int tile, TileState& ts, ThreadCounters& counters) const;
   void raster_msaa_tile(const FrameContext& fc, const std::vector<FrontEndChunk>& chunks, int tile,
