@@ -269,7 +269,7 @@ void FrontEnd::setup_on_demand(const BinRecord& r, SetupTriangle& out) const {
   set_up_inside(s, geo, swapped, cv, mesh_params_[m], r.id, r.mesh, flat_color, out);
 }
 
-void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, std::vector<BinRecord>& records,
+void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, TargetVector<BinRecord>& records,
                            uint64_t first, uint64_t last) const {
   const Scene& scene = *f.scene;
   const RenderOptions& o = *f.options;

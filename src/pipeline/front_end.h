@@ -11,6 +11,7 @@
 
 #include <glm/glm.hpp>
 
+#include "catmull/framebuffer.h"
 #include "catmull/limits.h"
 #include "catmull/renderer.h"
 #include "geometry/clip.h"
@@ -71,7 +72,7 @@ struct alignas(64) FrontEndChunk {
   // Fast path: bin b holds bin_items[bin_start[b] .. bin_start[b + 1]), the
   // records of the triangles whose bounding box touches tile b, in order.
   std::vector<uint32_t> bin_start;
-  std::vector<BinRecord> bin_items;
+  TargetVector<BinRecord> bin_items;  // (large ones on huge pages: allocate_lines)
 };
 
 // The fast path's records of the chunk a thread of FrontEnd::run is on,
@@ -79,7 +80,7 @@ struct alignas(64) FrontEndChunk {
 // is set up), and binning's scratch: per thread, reused chunk after chunk,
 // so that they stay in that core's cache (a record is dead once binned).
 struct alignas(64) ChunkRecords {
-  std::vector<BinRecord> records;
+  TargetVector<BinRecord> records;
   std::vector<uint32_t> record_tile;  // binning's: the one tile of records[i], if one
   size_t most = 0;                     // the most records of one chunk this frame
 };
@@ -133,7 +134,7 @@ class FrontEnd {
   void setup_on_demand(const BinRecord& r, SetupTriangle& out) const;
 
  private:
-  void setup_chunk(const FrontEndFrame& frame, FrontEndChunk& chunk, std::vector<BinRecord>& records, uint64_t first,
+  void setup_chunk(const FrontEndFrame& frame, FrontEndChunk& chunk, TargetVector<BinRecord>& records, uint64_t first,
                    uint64_t last) const;
   // Triangle t of mesh m: its corners' varyings (those the frame needs;
   // with the clip positions too unless `inside`) and its flat colour.
@@ -145,9 +146,11 @@ class FrontEnd {
   // Per vertex of the flattened scene, reused across frames: the vertex
   // stage's output (vertex_batch.h), one array a field, and vertices_
   // pointing into them.
-  std::vector<uint8_t> outcode_;
-  std::vector<int32_t> snapped_x_, snapped_y_;
-  std::vector<float> snapped_r_, snapped_depth_;
+  // (On huge pages when large, allocate_lines: setup on demand reads them
+  // out of order.)
+  TargetVector<uint8_t> outcode_;
+  TargetVector<int32_t> snapped_x_, snapped_y_;
+  TargetVector<float> snapped_r_, snapped_depth_;
   VertexSlots vertices_;
   // Per mesh.
   std::vector<uint8_t> own_vertex_stage_;  // its vertex stage in setup_chunk, per group

@@ -76,5 +76,32 @@ TEST(Framebuffer, TargetVectorBehavesAsAVector) {
   EXPECT_EQ(reinterpret_cast<uintptr_t>(b.data()) % CacheLineAllocator<float>::kAlignment, 0u);
 }
 
+// From detail::kHugeFrom bytes on, a target's storage starts on a 2 MiB
+// boundary (where the kernel can back it with huge pages); below, on a
+// cache line. Each size class grows into the other and back, so that a
+// mismatched allocate / deallocate pair shows under the sanitizers.
+TEST(Framebuffer, LargeTargetsStartOnA2MiBBoundary) {
+  const size_t large = detail::kHugeFrom / sizeof(float) + 1;  // just over
+  TargetVector<float> v(large, 1.0f);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(v.data()) % detail::kHugePage, 0u);
+  EXPECT_EQ(v[large - 1], 1.0f);
+  TargetVector<uint32_t> image(1920 * 1080, 7u);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(image.data()) % detail::kHugePage, 0u);
+  TargetVector<float>(16, 0.0f).swap(v);  // back to a small one
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(v.data()) % CacheLineAllocator<float>::kAlignment, 0u);
+  v.resize(large + 5, 2.0f);  // and large again
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(v.data()) % detail::kHugePage, 0u);
+  EXPECT_EQ(v[large + 4], 2.0f);
+  // The raw pair directly, at the threshold and one byte under it.
+  for (size_t bytes : {detail::kHugeFrom - 1, detail::kHugeFrom, 3 * detail::kHugePage + 1}) {
+    void* p = detail::allocate_lines(bytes);
+    ASSERT_NE(p, nullptr);
+    const size_t want = bytes < detail::kHugeFrom ? CacheLineAllocator<char>::kAlignment : detail::kHugePage;
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(p) % want, 0u) << bytes;
+    static_cast<unsigned char*>(p)[bytes - 1] = 1;  // the whole size is usable
+    detail::deallocate_lines(p, bytes);
+  }
+}
+
 }  // namespace
 }  // namespace catmull
