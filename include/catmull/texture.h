@@ -36,6 +36,8 @@
 
 #include <glm/glm.hpp>
 
+#include "catmull/memory.h"
+
 namespace catmull {
 
 enum class ColorSpace { kSrgb, kLinear };
@@ -163,7 +165,9 @@ class Texture {
   std::array<Level, kMaxTextureLevels> levels_{};
   int level_count_ = 0;
   ColorSpace space_ = ColorSpace::kLinear;
-  std::vector<glm::vec4> texels_;  // every level, level 0 first, rows top to bottom
+  // Every level, level 0 first, rows top to bottom; a large texture on
+  // huge pages (catmull/memory.h): sampling reads it out of order.
+  TargetVector<glm::vec4> texels_;
 };
 
 }  // namespace catmull
