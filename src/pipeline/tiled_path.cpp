@@ -509,8 +509,8 @@ HWY_BEFORE_NAMESPACE();
 namespace catmull::detail {
 namespace HWY_NAMESPACE {
 
-// The block kernels raster_tile calls, BlockKernels' names, this target's
-// functions called directly.
+// The block kernels raster_tile calls (block_kernels.h's, by short names),
+// this target's functions called directly, inline.
 struct TileKernels {
   static HWY_INLINE uint64_t coverage(const BlockEdge* edges, int count) { return BlockCoverage(edges, count); }
   static HWY_INLINE uint64_t depth(const BlockDepth& args, uint64_t cover, float* z, float zrange[2]) {

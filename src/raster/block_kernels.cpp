@@ -28,19 +28,6 @@ HWY_EXPORT(BlockExpandRows);
 
 void fill_floats(float* dst, size_t n, float value) { HWY_DYNAMIC_DISPATCH(FillFloats)(dst, n, value); }
 
-BlockKernels block_kernels() {
-  // As HWY_DYNAMIC_DISPATCH's first call does: choose the target if no
-  // dispatch has yet (or set_simd_target has just reset the choice).
-  hwy::ChosenTarget& chosen = hwy::GetChosenTarget();
-  if (!chosen.IsInitialized()) chosen.Update(hwy::SupportedTargets());
-  const size_t i = chosen.GetIndex();
-  return BlockKernels{HWY_DISPATCH_TABLE(BlockCoverage)[i], HWY_DISPATCH_TABLE(BlockDepthTest)[i],
-                      HWY_DISPATCH_TABLE(BlockPoints)[i], HWY_DISPATCH_TABLE(BlockFill)[i],
-                      HWY_DISPATCH_TABLE(BlockMatch)[i], HWY_DISPATCH_TABLE(BlockFillRows)[i],
-                      HWY_DISPATCH_TABLE(BlockExpandRows)[i], HWY_DISPATCH_TABLE(BlockTexturePoints)[i],
-                      HWY_DISPATCH_TABLE(BlockReciprocal)[i]};
-}
-
 void block_fill_rows(uint32_t* out, size_t stride, uint64_t mask, uint32_t value) {
   HWY_DYNAMIC_DISPATCH(BlockFillRows)(out, stride, mask, value);
 }

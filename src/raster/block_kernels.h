@@ -113,29 +113,6 @@ void block_fill_rows(uint32_t* out, size_t stride, uint64_t mask, uint32_t value
 // one copy.)
 int block_expand_rows(const uint32_t* src, uint64_t mask, uint32_t* out, size_t stride);
 
-// The kernels a tile calls on every block (block_coverage, block_depth,
-// block_points, block_fill, block_match, block_fill_rows, block_expand_rows,
-// block_texture_points, block_reciprocal: the same functions;
-// texture_points without block_texture_points' test of an empty `pass`),
-// looked up once for the chosen SIMD target: each HWY_DYNAMIC_DISPATCH is
-// a call into libhwy and an atomic load. Valid until the target changes
-// (set_simd_target).
-struct BlockKernels {
-  uint64_t (*coverage)(const BlockEdge* edges, int count);
-  uint64_t (*depth)(const BlockDepth& args, uint64_t cover, float* z, float zrange[2]);
-  int (*points)(int32_t fx, int32_t fy, int32_t pixel0, int32_t pixel_stride, uint64_t pass, float* dx, float* dy,
-                int32_t* pixel);
-  void (*fill)(uint32_t* block, uint64_t mask, uint32_t value);
-  uint64_t (*match)(const uint32_t* block, uint32_t value);
-  void (*fill_rows)(uint32_t* out, size_t stride, uint64_t mask, uint32_t value);
-  int (*expand_rows)(const uint32_t* src, uint64_t mask, uint32_t* out, size_t stride);
-  int (*texture_points)(const float* u_plane, const float* v_plane, const float* w_plane, int32_t fx, int32_t fy,
-                        bool perspective, uint64_t pass, TexturePoints* out, int at);
-  void (*reciprocal)(float v0, float dvdx, float dvdy, int32_t fx, int32_t fy, uint64_t mask, float* out,
-                     size_t stride);
-};
-BlockKernels block_kernels();
-
 // One edge of a triangle over whole pixels: pixel (i, j) of the image is
 // inside iff e00 + a * i + b * j >= 0 (the fill rule's bias in e00).
 struct PixelEdgeFn {

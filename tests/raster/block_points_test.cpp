@@ -87,7 +87,6 @@ TEST(BlockMatch, FindsExactlyTheEqualEntriesOnEveryTarget) {
   std::mt19937 rng(20261221);
   for (const std::string& target : simd_targets()) {
     ASSERT_TRUE(set_simd_target(target));
-    const BlockKernels k = block_kernels();
     for (int i = 0; i < 500; ++i) {
       alignas(64) uint32_t block[kBlockPixels];
       // Few distinct values (as a block's owners), some of them equal to
@@ -102,7 +101,6 @@ TEST(BlockMatch, FindsExactlyTheEqualEntriesOnEveryTarget) {
       for (int p = 0; p < kBlockPixels; ++p)
         if (block[p] == value) want |= uint64_t{1} << p;
       ASSERT_EQ(block_match(block, value), want) << target << " case " << i;
-      ASSERT_EQ(k.match(block, value), want) << target << " case " << i;
     }
   }
   ASSERT_TRUE(set_simd_target(""));
@@ -113,23 +111,18 @@ TEST(BlockFill, WritesExactlyTheMaskedEntriesOnEveryTarget) {
   std::mt19937 rng(20261220);
   for (const std::string& target : simd_targets()) {
     ASSERT_TRUE(set_simd_target(target));
-    const BlockKernels k = block_kernels();
     for (int i = 0; i < 500; ++i) {
       const uint64_t r = (uint64_t(rng()) << 32) | rng();
       const uint64_t mask = i == 0 ? 0 : i == 1 ? ~uint64_t{0} : i % 3 == 0 ? (r & (r >> 9)) : r;
-      alignas(64) uint32_t block[kBlockPixels], via_table[kBlockPixels];
-      for (int p = 0; p < kBlockPixels; ++p) block[p] = via_table[p] = uint32_t(rng());
+      alignas(64) uint32_t block[kBlockPixels];
+      for (int p = 0; p < kBlockPixels; ++p) block[p] = uint32_t(rng());
       uint32_t want[kBlockPixels];
       std::copy(std::begin(block), std::end(block), want);
       const uint32_t value = uint32_t(rng());
       for (int p = 0; p < kBlockPixels; ++p)
         if (mask >> p & 1) want[p] = value;
       block_fill(block, mask, value);
-      k.fill(via_table, mask, value);
-      for (int p = 0; p < kBlockPixels; ++p) {
-        ASSERT_EQ(block[p], want[p]) << target << " case " << i << " pixel " << p;
-        ASSERT_EQ(via_table[p], want[p]) << target << " case " << i << " pixel " << p;
-      }
+      for (int p = 0; p < kBlockPixels; ++p) ASSERT_EQ(block[p], want[p]) << target << " case " << i << " pixel " << p;
     }
   }
   ASSERT_TRUE(set_simd_target(""));
@@ -153,11 +146,10 @@ TEST(BlockFillRows, WritesExactlyTheMaskedPixelsOnEveryTarget) {
   constexpr size_t kStride = 19;  // rows of another width, unaligned
   for (const std::string& target : simd_targets()) {
     ASSERT_TRUE(set_simd_target(target));
-    const BlockKernels k = block_kernels();
     for (int i = 0; i < 500; ++i) {
       const uint64_t mask = row_test_mask(i, rng);
-      uint32_t image[kStride * kBlockSize + 8], via_table[kStride * kBlockSize + 8];
-      for (size_t p = 0; p < std::size(image); ++p) image[p] = via_table[p] = uint32_t(rng());
+      uint32_t image[kStride * kBlockSize + 8];
+      for (size_t p = 0; p < std::size(image); ++p) image[p] = uint32_t(rng());
       uint32_t want[std::size(image)];
       std::copy(std::begin(image), std::end(image), want);
       const uint32_t value = uint32_t(rng());
@@ -165,11 +157,7 @@ TEST(BlockFillRows, WritesExactlyTheMaskedPixelsOnEveryTarget) {
       for (int p = 0; p < kBlockPixels; ++p)
         if (mask >> p & 1) want[at + size_t(p / kBlockSize) * kStride + size_t(p % kBlockSize)] = value;
       block_fill_rows(image + at, kStride, mask, value);
-      k.fill_rows(via_table + at, kStride, mask, value);
-      for (size_t p = 0; p < std::size(image); ++p) {
-        ASSERT_EQ(image[p], want[p]) << target << " case " << i << " entry " << p;
-        ASSERT_EQ(via_table[p], want[p]) << target << " case " << i << " entry " << p;
-      }
+      for (size_t p = 0; p < std::size(image); ++p) ASSERT_EQ(image[p], want[p]) << target << " case " << i << " entry " << p;
     }
   }
   ASSERT_TRUE(set_simd_target(""));
@@ -184,15 +172,14 @@ TEST(BlockExpandRows, WritesTheValuesInOrderAtExactlyTheMaskedPixelsOnEveryTarge
   constexpr size_t kStride = 21;
   for (const std::string& target : simd_targets()) {
     ASSERT_TRUE(set_simd_target(target));
-    const BlockKernels k = block_kernels();
     for (int i = 0; i < 500; ++i) {
       const uint64_t mask = row_test_mask(i, rng);
       // The values to take, then others that must not be read into the image.
       uint32_t src[kBlockPixels + 16];
       for (uint32_t& x : src) x = uint32_t(rng());
       const size_t first = size_t(i % 5);  // not on a vector boundary
-      uint32_t image[kStride * kBlockSize + 8], via_table[kStride * kBlockSize + 8];
-      for (size_t p = 0; p < std::size(image); ++p) image[p] = via_table[p] = uint32_t(rng());
+      uint32_t image[kStride * kBlockSize + 8];
+      for (size_t p = 0; p < std::size(image); ++p) image[p] = uint32_t(rng());
       uint32_t want[std::size(image)];
       std::copy(std::begin(image), std::end(image), want);
       const size_t at = 1 + size_t(i % 3);
@@ -200,42 +187,8 @@ TEST(BlockExpandRows, WritesTheValuesInOrderAtExactlyTheMaskedPixelsOnEveryTarge
       for (int p = 0; p < kBlockPixels; ++p)
         if (mask >> p & 1) want[at + size_t(p / kBlockSize) * kStride + size_t(p % kBlockSize)] = src[first + size_t(taken++)];
       ASSERT_EQ(block_expand_rows(src + first, mask, image + at, kStride), taken) << target << " case " << i;
-      ASSERT_EQ(k.expand_rows(src + first, mask, via_table + at, kStride), taken) << target << " case " << i;
-      for (size_t p = 0; p < std::size(image); ++p) {
-        ASSERT_EQ(image[p], want[p]) << target << " case " << i << " entry " << p;
-        ASSERT_EQ(via_table[p], want[p]) << target << " case " << i << " entry " << p;
-      }
+      for (size_t p = 0; p < std::size(image); ++p) ASSERT_EQ(image[p], want[p]) << target << " case " << i << " entry " << p;
     }
-  }
-  ASSERT_TRUE(set_simd_target(""));
-}
-
-// block_kernels() follows set_simd_target: each target its own entry
-// points, the same ones every time it is chosen, computing what the
-// dispatched wrappers compute.
-TEST(BlockKernels, FollowTheChosenTarget) {
-  const std::vector<std::string> targets = simd_targets();
-  ASSERT_FALSE(targets.empty());
-  std::vector<BlockKernels> seen;
-  const BlockEdge edges[2] = {{3, -5, 7}, {-2, 1, 4}};
-  for (const std::string& target : targets) {
-    ASSERT_TRUE(set_simd_target(target));
-    const BlockKernels k = block_kernels();
-    ASSERT_NE(k.coverage, nullptr);
-    EXPECT_EQ(k.coverage(edges, 2), block_coverage(edges, 2)) << target;
-    for (const BlockKernels& other : seen) {
-      EXPECT_NE(k.coverage, other.coverage) << target;
-      EXPECT_NE(k.depth, other.depth) << target;
-      EXPECT_NE(k.points, other.points) << target;
-      EXPECT_NE(k.fill, other.fill) << target;
-      EXPECT_NE(k.match, other.match) << target;
-      EXPECT_NE(k.fill_rows, other.fill_rows) << target;
-    }
-    seen.push_back(k);
-  }
-  for (size_t i = 0; i < targets.size(); ++i) {
-    ASSERT_TRUE(set_simd_target(targets[i]));
-    EXPECT_EQ(block_kernels().depth, seen[i].depth) << targets[i];
   }
   ASSERT_TRUE(set_simd_target(""));
 }
