@@ -51,6 +51,7 @@ add_library(catmull
   src/shading/pbr.cpp
   src/shading/material.cpp
   src/frame/framebuffer.cpp
+  src/frame/memory.cpp
   src/frame/output.cpp
   src/frame/exr_output.cpp
   src/pipeline/renderer.cpp

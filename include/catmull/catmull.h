@@ -6,6 +6,7 @@
 #include "catmull/camera.h"
 #include "catmull/framebuffer.h"
 #include "catmull/limits.h"
+#include "catmull/memory.h"
 #include "catmull/options.h"
 #include "catmull/output.h"
 #include "catmull/renderer.h"

@@ -11,8 +11,8 @@
 
 #include <glm/glm.hpp>
 
-#include "catmull/framebuffer.h"
 #include "catmull/limits.h"
+#include "catmull/memory.h"
 #include "catmull/renderer.h"
 #include "geometry/clip.h"
 #include "geometry/vertex_batch.h"
