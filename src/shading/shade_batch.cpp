@@ -250,6 +250,20 @@ HWY_INLINE VI Pack(VI r, VI g, VI b) {
                 hn::Or(hn::ShiftLeft<16>(b), hn::Set(di, static_cast<int32_t>(0xFF000000u))));
 }
 
+// Pack of the three channels' EncodeSrgb. Where every lane is grey (r = g
+// = b: a grey material, a grey texture, white light on them) the one
+// encode serves all three: the same function of the same values, so the
+// same bits, for a third of the work (the encode is most of a lit
+// kernel's time after the divisions). NaN lanes compare unequal and take
+// the three encodes.
+HWY_INLINE VI EncodeRgb(DF d, const SrgbTables& t, bool gather, VF r, VF g, VF b) {
+  if (hn::AllTrue(d, hn::And(hn::Eq(r, g), hn::Eq(r, b)))) {
+    const VI e = EncodeSrgb(d, t, gather, r);
+    return Pack(e, e, e);
+  }
+  return Pack(EncodeSrgb(d, t, gather, r), EncodeSrgb(d, t, gather, g), EncodeSrgb(d, t, gather, b));
+}
+
 // A lit kernel's first stage, which RunJob can run as a pass of its own
 // over many vectors: w = 1 / (1/w) and the view direction (a division,
 // then square roots and, for Phong, a division, each waiting on the one
@@ -314,8 +328,7 @@ HWY_INLINE VI LitPixel(DF d, const BatchContext& c, V3 rgb, VF ndotl, VF x) {
   rgb = {hn::IfThenElse(lit, hn::Add(rgb.x, spec), rgb.x), hn::IfThenElse(lit, hn::Add(rgb.y, spec), rgb.y),
          hn::IfThenElse(lit, hn::Add(rgb.z, spec), rgb.z)};
   const SrgbTables& srgb = *c.srgb;
-  return Pack(EncodeSrgb(d, srgb, c.srgb_gather, rgb.x), EncodeSrgb(d, srgb, c.srgb_gather, rgb.y),
-              EncodeSrgb(d, srgb, c.srgb_gather, rgb.z));
+  return EncodeRgb(d, srgb, c.srgb_gather, rgb.x, rgb.y, rgb.z);
 }
 
 // Whether the kernel has that stage (the lit kinds with a finite eye).
@@ -439,8 +452,7 @@ HWY_INLINE VI ShadeVector(DF d, const BatchContext& c, VF dx, VF dy, const Tex& 
       return LitPixel(d, c, rgb, ndotl, x);
     }
     const SrgbTables& srgb = *c.srgb;
-    return Pack(EncodeSrgb(d, srgb, c.srgb_gather, rgb.x), EncodeSrgb(d, srgb, c.srgb_gather, rgb.y),
-                EncodeSrgb(d, srgb, c.srgb_gather, rgb.z));
+    return EncodeRgb(d, srgb, c.srgb_gather, rgb.x, rgb.y, rgb.z);
   }
 }
 
