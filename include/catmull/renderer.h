@@ -52,8 +52,9 @@ struct RenderStats {
   // under deferred shading (below), once per tile in which it still owns a
   // pixel when the tile is shaded.
   uint64_t setups_on_demand = 0;
-  // Deferred shading (1x, the built-in shaders of opaque untextured
-  // materials, no depth, bary or normal AOV): samples that passed the depth
+  // Deferred shading (1x, the built-in shaders of opaque materials,
+  // untextured or with a base-colour texture, no depth, bary or normal
+  // AOV): samples that passed the depth
   // test and were covered again, by a later triangle, before their tile was
   // shaded, so were never shaded. fragments_shaded still counts them.
   uint64_t shading_skipped = 0;

@@ -669,13 +669,90 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
                              ts.list_dy + list_n, ts.list_pixel + list_n);
   };
 
+  // The textured list (TileState::TexSegment): tex_n samples in tex_blocks
+  // blocks from tex_segments records, all of material tex_mat; tex_open:
+  // the last segment is the current record's. Sampled, shaded and written
+  // before any other record writes a colour (the next record of another
+  // material, a tiny one, the tile's end), so that the colours still land
+  // in the records' order.
+  int tex_n = 0, tex_blocks = 0, tex_segments = 0;
+  const MaterialBinding* tex_mat = nullptr;
+  bool tex_open = false;
+  auto flush_textured = [&] {
+    tex_open = false;
+    if (tex_n == 0) return;
+    // (No alpha: the batch shaders do not read it.)
+    sample_batch(*tex_mat->base_color.texture, tex_mat->base_color.sampler, tex_n, ts.pt.u, ts.pt.v, ts.pt.dudx,
+                 ts.pt.dvdx, ts.pt.dudy, ts.pt.dvdy, ts.r, ts.g, ts.b, nullptr);
+    for (int k = 0; k < tex_segments; ++k) {
+      const TileState::TexSegment& seg = ts.tex_segment[k];
+      ShadeBatch tb = batch_of(*seg.tri);
+      tb.tex_r = ts.r + seg.start;
+      tb.tex_g = ts.g + seg.start;
+      tb.tex_b = ts.b + seg.start;
+      tb.tex_w = fc.perspective ? ts.pt.w + seg.start : nullptr;  // (block_texture_points' 1 / (1/w))
+      shade_batch(tb, ts.pt.dx + seg.start, ts.pt.dy + seg.start, seg.n, ts.rgba + seg.start);
+    }
+    // The colours back to their blocks' pixels, in the records' order.
+    int n = 0;
+    for (int k = 0; k < tex_blocks; ++k) {
+      const TileState::ListBlock& lb = ts.list_block[k];
+      n += kernels.expand_rows(&ts.rgba[n], lb.pass, reinterpret_cast<uint32_t*>(color_at(lb.x0, lb.y0)),
+                               size_t(kTileSize));
+    }
+    tex_n = tex_blocks = tex_segments = 0;
+    tex_mat = nullptr;
+  };
+  // A record's segment of the textured list, open (flush_textured, when
+  // the list is full, first) before its points are written: `full` is its
+  // triangle, `mat` the list's material.
+  auto open_tex_segment = [&](const SetupTriangle& full, const MaterialBinding& mat) {
+    if (tex_n > TileState::kListCap - kBlockPixels) flush_textured();
+    if (tex_open) return;
+    if (tex_segments == TileState::kMaxTexSegments) flush_textured();
+    // (Set up on demand: the segment keeps the record's slot.)
+    if (&full == &ts.built[ts.built_at]) ts.built_at = (ts.built_at + 1) % (TileState::kMaxTexSegments + 1);
+    ts.tex_segment[tex_segments++] = TileState::TexSegment{&full, tex_n, 0};
+    tex_mat = &mat;
+    tex_open = true;
+  };
+  // Block (x0, y0)'s samples `pass` (count of them, just written at tex_n)
+  // on the open segment.
+  auto add_tex_block = [&](int x0, int y0, uint64_t pass, int count) {
+    ts.list_block[tex_blocks++] = TileState::ListBlock{pass, x0, y0};
+    ts.tex_segment[tex_segments - 1].n += count;
+    tex_n += count;
+  };
+  // A textured record's samples `pass` of block (x0, y0), whose offsets
+  // from the record's vertex 0 are fx, fy: its uv, derivatives and w onto
+  // the textured list. Returns how many.
+  auto tex_block = [&](const SetupTriangle& full, const MaterialBinding& mat, int32_t fx, int32_t fy, uint64_t pass,
+                       int x0, int y0) {
+    open_tex_segment(full, mat);
+    const int n = kernels.texture_points(&full.var[kVarUv].v0, &full.var[kVarUv + 1].v0, &full.inv_w.v0, fx, fy,
+                                         fc.perspective, pass, &ts.pt, tex_n);
+    add_tex_block(x0, y0, pass, n);
+    return n;
+  };
+
+  // A base-colour texture under a built-in shader: uv and derivatives per
+  // sample (uv_frame), then the batch sampler and the batch shader.
+  auto textured_batch = [&](const MaterialBinding& mat) {
+    return shade && !mat.alpha_mask && !mat.transparent && can_shade_batch(o.shading) && bool(mat.base_color) &&
+           mat.needs_uv_derivatives;
+  };
   // Deferred shading. A pixel's colour is its last depth-passing writer's,
   // and the batch shader's colour is a function of the triangle and the
   // pixel alone, so the records that shade as a batch (opaque, untextured,
   // a built-in shader) only take their pixels, and each pixel is shaded
   // once, by its owner at the end: an overwritten sample is never shaded
   // and a triangle that keeps no pixel is never set up. Not with an AOV
-  // that reads the triangle per sample (depth, bary, normal).
+  // that reads the triangle per sample (depth, bary, normal). The records
+  // of an opaque material with a base-colour texture under a built-in
+  // shader are deferred too: their uv and derivatives at a pixel are a
+  // function of the triangle and the pixel's quad alone (the quad lies in
+  // the pixel's 8x8 block), so a pixel's colour is the same sampled at the
+  // end, through the textured list, as at once.
   const bool defer = shade && can_shade_batch(o.shading) && fb.depth.empty() && fb.bary.empty() && fb.normal.empty();
   std::fill(std::begin(ts.owned), std::end(ts.owned), uint64_t{0});
   ts.deferred_n = 0;
@@ -730,6 +807,12 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
       build(t, built);
       const SetupTriangle& full = full_of(*ts.deferred[i].ch, t);
       const ShadeBatch sb = batch_of(full);
+      // A textured owner's parts go on the textured list, in a segment of
+      // its own (one list while the material stays the same).
+      const MaterialBinding& mat = fc.materials[t.mesh];
+      const bool textured_owner = bool(mat.base_color);
+      tex_open = false;
+      if (textured_owner && tex_n != 0 && &mat != tex_mat) flush_textured();
       int list_n = 0;
       int column = -1;  // one_list: the owner's column of owner_table, once it has one
       auto shade_part = [&](int b, uint64_t pass) {
@@ -737,6 +820,10 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
         counters.deferred_skipped -= uint64_t(count);
         const int x0 = tx0 + b % kTileBlocks * kBlockSize, y0 = ty0 + b / kTileBlocks * kBlockSize;
         const int32_t fx = int32_t(sample_fixed(x0) - t.x[0]), fy = int32_t(sample_fixed(y0) - t.y[0]);
+        if (textured_owner) {
+          tex_block(full, mat, fx, fy, pass, x0, y0);
+          return;
+        }
         if (!one_list || count > kBlockPixels / 2) {
           batch_block(sb, fx, fy, pass, count, x0, y0, list_n);
           return;
@@ -759,6 +846,7 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
       if (list_n) shade_list(sb, list_n);
     }
     shade_shared();
+    flush_textured();
     std::fill(std::begin(ts.owned), std::end(ts.owned), uint64_t{0});
     ts.deferred_n = 0;
   };
@@ -818,7 +906,8 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
     const bool writes = o.depth_write && !mat.transparent;
     const SetupTriangle& full = full_of(ch, t);  // (a reference: read only when used)
     bool built = t.index != kSetupOnDemand;
-    const bool deferred = defer && batch;
+    // (Textured records defer as the batch ones: see `defer`.)
+    const bool deferred = defer && (batch || textured_batch(mat));
     int index = -1;  // deferred: t's owner index, once it has one
     int n = 0;  // batch: passing pixels so far, on the untextured list
     for (int y = y_lo; y <= y_hi; ++y) {
@@ -836,7 +925,7 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
         const float z = std::clamp(t.depth.at(dx, dy) + t.depth_offset, 0.0f, 1.0f);
         if (!depth_passes(func, z, *zslot)) continue;
         if (!record_only && !deferred) build(t, built);
-        if (record_only || batch) {
+        if (record_only || batch || deferred) {
           if (o.depth_write) *zslot = z;
           ++counters.shaded;
           if (id_aov) ts.id[tile_index(x, y)] = t.id;
@@ -872,40 +961,6 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
     const size_t at = ch.bin_start[size_t(tile)];
     if (at != ch.bin_start[size_t(tile) + 1]) __builtin_prefetch(ch.bin_items.data() + at);
   }
-  // The textured list (TileState::TexSegment): tex_n samples in tex_blocks
-  // blocks from tex_segments records, all of material tex_mat; tex_open:
-  // the last segment is the current record's. Sampled, shaded and written
-  // before any other record writes a colour (the next record of another
-  // material, a tiny one, the tile's end), so that the colours still land
-  // in the records' order.
-  int tex_n = 0, tex_blocks = 0, tex_segments = 0;
-  const MaterialBinding* tex_mat = nullptr;
-  bool tex_open = false;
-  auto flush_textured = [&] {
-    tex_open = false;
-    if (tex_n == 0) return;
-    // (No alpha: the batch shaders do not read it.)
-    sample_batch(*tex_mat->base_color.texture, tex_mat->base_color.sampler, tex_n, ts.pt.u, ts.pt.v, ts.pt.dudx,
-                 ts.pt.dvdx, ts.pt.dudy, ts.pt.dvdy, ts.r, ts.g, ts.b, nullptr);
-    for (int k = 0; k < tex_segments; ++k) {
-      const TileState::TexSegment& seg = ts.tex_segment[k];
-      ShadeBatch tb = batch_of(*seg.tri);
-      tb.tex_r = ts.r + seg.start;
-      tb.tex_g = ts.g + seg.start;
-      tb.tex_b = ts.b + seg.start;
-      tb.tex_w = fc.perspective ? ts.pt.w + seg.start : nullptr;  // (block_texture_points' 1 / (1/w))
-      shade_batch(tb, ts.pt.dx + seg.start, ts.pt.dy + seg.start, seg.n, ts.rgba + seg.start);
-    }
-    // The colours back to their blocks' pixels, in the records' order.
-    int n = 0;
-    for (int k = 0; k < tex_blocks; ++k) {
-      const TileState::ListBlock& lb = ts.list_block[k];
-      n += kernels.expand_rows(&ts.rgba[n], lb.pass, reinterpret_cast<uint32_t*>(color_at(lb.x0, lb.y0)),
-                               size_t(kTileSize));
-    }
-    tex_n = tex_blocks = tex_segments = 0;
-    tex_mat = nullptr;
-  };
   for (const FrontEndChunk& ch : chunks) {
     const BinRecord* it = ch.bin_items.data() + ch.bin_start[size_t(tile)];
     const BinRecord* end = ch.bin_items.data() + ch.bin_start[size_t(tile) + 1];
@@ -920,16 +975,14 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
       }
       const BinRecord& t = *it;
       const MaterialBinding& mat = fc.materials[t.mesh];
-      // A base-colour texture under a built-in shader: uv and derivatives
-      // per sample (uv_frame), then the batch sampler and the batch shader.
-      const bool textured = shade && !mat.alpha_mask && !mat.transparent && can_shade_batch(o.shading) &&
-                            bool(mat.base_color) && mat.needs_uv_derivatives;
+      const bool textured = textured_batch(mat);
       // The textured list goes on only with another record of its material.
       tex_open = false;
       if (tex_n != 0 && (&mat != tex_mat || !textured)) flush_textured();
       // A record that does not shade as a batch writes (or blends) its
       // colour at once: the pixels owned so far are shaded first.
-      if (ts.deferred_n != 0 && (mat.alpha_mask || mat.transparent || mat.base_color)) resolve();
+      if (ts.deferred_n != 0 && (mat.alpha_mask || mat.transparent || (mat.base_color && !(defer && textured))))
+        resolve();
       // The three pixel edges, made once they are needed: not for a record
       // hierarchical Z hides (below), unless its samples are counted.
       PixelEdge e[3];
@@ -1031,30 +1084,13 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
       bool built = t.index != kSetupOnDemand;
       const bool need_full = shade || !fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty();
       const bool deferred = defer && batch;
+      const bool deferred_textured = defer && textured;  // (see `defer`)
       int index = -1;  // deferred: t's owner index, once it has one
-      bool want_full = shade && (textured || (batch && !deferred)) && has_stored_triangle(t);
+      bool want_full = shade && ((textured && !deferred_textured) || (batch && !deferred)) && has_stored_triangle(t);
       ShadeBatch sb = batch_of(full);
       // The record's untextured list (TileState): its blocks' pixels are
       // disjoint and no other record writes them before it is done.
       int list_n = 0;  // samples
-      // A textured block's samples go on the textured list (flush_textured),
-      // in the record's segment: open_segment before the points are
-      // written (it may flush the list), add_block after.
-      auto open_segment = [&] {
-        if (tex_n > TileState::kListCap - kBlockPixels) flush_textured();
-        if (tex_open) return;
-        if (tex_segments == TileState::kMaxTexSegments) flush_textured();
-        // (Set up on demand: the segment keeps the record's slot.)
-        if (&full == &ts.built[ts.built_at]) ts.built_at = (ts.built_at + 1) % (TileState::kMaxTexSegments + 1);
-        ts.tex_segment[tex_segments++] = TileState::TexSegment{&full, tex_n, 0};
-        tex_mat = &mat;
-        tex_open = true;
-      };
-      auto add_block = [&](int x0, int y0, uint64_t pass, int count) {
-        ts.list_block[tex_blocks++] = TileState::ListBlock{pass, x0, y0};
-        ts.tex_segment[tex_segments - 1].n += count;
-        tex_n += count;
-      };
 
       // Each edge at the blocks' top-left pixels, stepped block by block
       // (exact int64), and its smallest and largest offset over a block.
@@ -1131,7 +1167,7 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
           const uint64_t pass = kernels.depth(args, cover, zb, range);
           if (pass == 0) continue;
           // (batch without need_full: no colour or AOV; deferred: built if it keeps a pixel)
-          if ((need_full && !deferred) || !batch) build(t, built);
+          if (!deferred_textured && ((need_full && !deferred) || !batch)) build(t, built);
           if (kernel_writes) {
             ts.zmin[b] = range[0];
             ts.zmax[b] = range[1];
@@ -1162,10 +1198,13 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
             batch_block(sb, args.fx, args.fy, pass, passed, x0, y0, list_n);  // (the list: shade_list at the end)
           } else if (textured) {
             write_ids(x0, y0, pass, t.id);
-            open_segment();
-            const int n = kernels.texture_points(&full.var[kVarUv].v0, &full.var[kVarUv + 1].v0, &full.inv_w.v0,
-                                                 args.fx, args.fy, fc.perspective, pass, &ts.pt, tex_n);
-            add_block(x0, y0, pass, n);
+            if (deferred_textured) {
+              const int passed = bit_count(pass);
+              counters.shaded += uint64_t(passed);
+              own(b, pass, passed, owner_index(ch, t, index));
+              continue;
+            }
+            const int n = tex_block(full, mat, args.fx, args.fy, pass, x0, y0);
             if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
               for (uint64_t m = pass; m; m &= m - 1) {
                 const int p = std::countr_zero(m);

@@ -393,8 +393,13 @@ TEST_F(CliTest, StatsReportSamplesAndShaderInvocations) {
   ASSERT_EQ(ssaa.exit_code, 0) << ssaa.out;
   EXPECT_NE(ssaa.out.find(" samples=4 "), std::string::npos) << ssaa.out;
   const long long s = stat_value(ssaa.out, "shader_invocations");
-  EXPECT_GT(s, base * 3) << ssaa.out;
-  EXPECT_LT(s, base * 5) << ssaa.out;
+  // SSAA shades every depth-passing sample: about 4x the 1x run's
+  // (whose own invocations are fewer: deferred shading skips the samples
+  // covered again before their tile is shaded).
+  const long long shaded = stat_value(one.out, "fragments_shaded");
+  EXPECT_LE(base, shaded) << one.out;
+  EXPECT_GT(s, shaded * 3) << ssaa.out;
+  EXPECT_LT(s, shaded * 5) << ssaa.out;
   EXPECT_GT(s, m) << ssaa.out;
   // Anti-aliasing changes the picture.
   EXPECT_FALSE(slurp(path("one.png")) == slurp(path("msaa.png")));

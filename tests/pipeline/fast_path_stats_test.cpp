@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "catmull/renderer.h"
+#include "catmull/texture.h"
 
 namespace catmull {
 namespace {
@@ -132,6 +133,59 @@ TEST(FastPathStats, DeferredShadingShadesEachPixelOnceByItsLastWriter) {
   // triangle per sample, shade every passing sample.
   EXPECT_EQ(r.stats.shading_skipped, 0u);
   EXPECT_EQ(render(back, Shading::kBlinn, RenderPath::kFast, kAovNormal).stats.shading_skipped, 0u);
+}
+
+// The same with a base-colour texture on the layers (a checkerboard of
+// 16 x 16 texels, four periods across the view: magnified) and an
+// untextured quad nearest of all over the middle, drawn last: the textured
+// owners are shaded at the tile's end through the textured list, beside
+// the untextured ones, and only the pixels they still own.
+TEST(FastPathStats, DeferredShadingOfTexturedSurfaces) {
+  auto textured = [](bool front_to_back) {
+    Scene scene = layers(12, front_to_back);
+    std::vector<uint8_t> rgba(16 * 16 * 4);
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 16; ++x) {
+        uint8_t* t = &rgba[size_t(y * 16 + x) * 4];
+        t[0] = (x / 4 + y / 4) % 2 ? 230 : 40;
+        t[1] = uint8_t(16 * x);
+        t[2] = uint8_t(16 * y);
+        t[3] = 255;
+      }
+    scene.textures.push_back(make_texture(16, 16, rgba.data(), ColorSpace::kSrgb));
+    Mesh& m = scene.meshes[0];
+    for (const glm::vec3& p : m.positions) m.uvs.emplace_back(2.0f * p.x + 0.25f, 2.0f * p.y);
+    m.material.base_color_texture.texture = 0;
+    Mesh quad;
+    for (glm::vec2 c : {glm::vec2(-0.5f, -0.4f), glm::vec2(0.5f, -0.4f), glm::vec2(0.5f, 0.4f), glm::vec2(-0.5f, 0.4f)}) {
+      quad.positions.emplace_back(c.x, c.y, -0.95f);
+      quad.normals.emplace_back(0.0f, 0.0f, -1.0f);
+      quad.colors.emplace_back(0.9f, 0.3f, 0.1f, 1.0f);
+    }
+    quad.indices = {0, 1, 2, 0, 2, 3};
+    scene.meshes.push_back(std::move(quad));
+    return scene;
+  };
+  const Scene front = textured(true), back = textured(false);
+  const Rendered f = render(front, Shading::kBlinn, RenderPath::kFast);
+  const Rendered b = render(back, Shading::kBlinn, RenderPath::kFast);
+  const Rendered r = render(back, Shading::kBlinn, RenderPath::kReference);
+  EXPECT_EQ(b.color, r.color);
+  EXPECT_EQ(f.color, r.color);
+  // Each pixel shaded once, by its last writer, in either order: the
+  // 11 layers behind, and the nearest one under the quad, never.
+  constexpr uint64_t kPixels = 200 * 150;
+  EXPECT_EQ(f.stats.shader_invocations, kPixels);
+  EXPECT_EQ(b.stats.shader_invocations, kPixels);
+  EXPECT_GT(f.stats.shading_skipped, 0u);
+  EXPECT_GT(b.stats.shading_skipped, 10u * kPixels);
+  EXPECT_EQ(b.stats.shader_invocations + b.stats.shading_skipped, r.stats.shader_invocations);
+  // With the normal AOV nothing is deferred; the colour is the same.
+  const Rendered n = render(back, Shading::kBlinn, RenderPath::kFast, kAovNormal);
+  EXPECT_EQ(n.stats.shading_skipped, 0u);
+  EXPECT_EQ(n.color, r.color);
+  // Unlit, the textured layers' colour is the texture's alone.
+  EXPECT_EQ(render(back, Shading::kUnlit, RenderPath::kFast).color, render(back, Shading::kUnlit, RenderPath::kReference).color);
 }
 
 // More owners than a tile's deferred list holds (4096): three layers of
