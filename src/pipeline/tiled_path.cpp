@@ -316,6 +316,11 @@ struct TiledPath::TileState {
   };
   static constexpr int kMaxTexSegments = 32;
   TexSegment tex_segment[kMaxTexSegments];
+  // A run of short segments shaded in one call (shade_owners, under the
+  // headlight Blinn-Phong): their triangles, and each sample's column.
+  static_assert(kMaxTexSegments <= OwnerTable::kCapacity);
+  OwnerTable tex_owners;
+  alignas(64) int32_t tex_owner[kListCap];
   // MSAA batch shading: where each shading point's colour goes (its pixel's
   // first sample and the samples that passed; SSAA: the sample itself).
   uint8_t* target[kBlockPixels];
@@ -684,14 +689,42 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
     // (No alpha: the batch shaders do not read it.)
     sample_batch(*tex_mat->base_color.texture, tex_mat->base_color.sampler, tex_n, ts.pt.u, ts.pt.v, ts.pt.dudx,
                  ts.pt.dvdx, ts.pt.dudy, ts.pt.dvdy, ts.r, ts.g, ts.b, nullptr);
-    for (int k = 0; k < tex_segments; ++k) {
+    // Each segment with its own triangle; under the headlight Blinn-Phong
+    // a run of consecutive short ones (a small triangle's few samples, or
+    // a large one's corner of the tile: most segments, few samples) in one
+    // call with per-sample triangle values, which costs more a vector but
+    // saves a call's set-up and a part-empty vector a segment.
+    auto with_texture = [&](ShadeBatch tb, int start) {
+      tb.tex_r = ts.r + start;
+      tb.tex_g = ts.g + start;
+      tb.tex_b = ts.b + start;
+      tb.tex_w = fc.perspective ? ts.pt.w + start : nullptr;  // (block_texture_points' 1 / (1/w))
+      return tb;
+    };
+    const bool runs = shade_owners_serves(batch_of(*ts.tex_segment[0].tri));
+    constexpr int kShortSegment = 32;
+    for (int k = 0; k < tex_segments;) {
       const TileState::TexSegment& seg = ts.tex_segment[k];
-      ShadeBatch tb = batch_of(*seg.tri);
-      tb.tex_r = ts.r + seg.start;
-      tb.tex_g = ts.g + seg.start;
-      tb.tex_b = ts.b + seg.start;
-      tb.tex_w = fc.perspective ? ts.pt.w + seg.start : nullptr;  // (block_texture_points' 1 / (1/w))
-      shade_batch(tb, ts.pt.dx + seg.start, ts.pt.dy + seg.start, seg.n, ts.rgba + seg.start);
+      int end = k;
+      if (runs)
+        while (end < tex_segments && ts.tex_segment[end].n < kShortSegment) ++end;
+      if (end - k >= 2) {
+        ts.tex_owners.count = 0;
+        int n = 0;
+        for (int j = k; j < end; ++j) {
+          const TileState::TexSegment& sj = ts.tex_segment[j];
+          if (sj.n == 0) continue;  // (owner columns step by one)
+          std::fill_n(ts.tex_owner + sj.start, sj.n, add_owner(ts.tex_owners, *sj.tri));
+          n += sj.n;
+        }
+        shade_owners(with_texture(batch_of(*seg.tri), seg.start), ts.tex_owners, ts.tex_owner + seg.start,
+                     ts.pt.dx + seg.start, ts.pt.dy + seg.start, n, ts.rgba + seg.start);
+        k = end;
+        continue;
+      }
+      shade_batch(with_texture(batch_of(*seg.tri), seg.start), ts.pt.dx + seg.start, ts.pt.dy + seg.start, seg.n,
+                  ts.rgba + seg.start);
+      ++k;
     }
     // The colours back to their blocks' pixels, in the records' order.
     int n = 0;

@@ -114,6 +114,13 @@ struct OwnersJob {
   const float* dy;
   size_t n;
   uint32_t* rgba;
+  // The arrays (owner, dx, dy and these) may be unaligned, and must be
+  // readable a whole vector past n (LoadLanesU).
+  // A textured list's base-colour multipliers and w per fragment (or null).
+  const float* tex_r = nullptr;
+  const float* tex_g = nullptr;
+  const float* tex_b = nullptr;
+  const float* w = nullptr;
 };
 
 }  // namespace catmull::detail
@@ -749,6 +756,22 @@ void ShadeMode(const BatchContext& c, Shading mode, bool perspective, bool eye_a
 // make_context works out once in scalar, are the same operations in the
 // same order on the same values. Two passes over up to 64 fragments, as
 // RunJob's list loop.
+// The lanes m of p, the others 0; p need not be aligned. Where the target
+// has no masked load (SSE4 and below: Highway's MaskedLoad is an aligned
+// whole-vector load there) a whole vector is read: the lists shade_owners
+// reads are padded (OwnersJob).
+template <class D, class M, typename T>
+HWY_INLINE hn::Vec<D> LoadLanesU(M m, D d, const T* HWY_RESTRICT p) {
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX2
+  return hn::MaskedLoad(m, d, p);
+#else
+  return hn::IfThenElseZero(m, hn::LoadU(d, p));
+#endif
+}
+
+// kTex: the base colour multiplied by job.tex_r, tex_g, tex_b (as
+// ShadeVector does with a TexV), and w read from job.w where it is given.
+template <bool kTex>
 HWY_INLINE void ShadeOwnersLoop(const BatchContext& c, const OwnersJob& job) {
   const DF d;
   const DI di;
@@ -770,9 +793,9 @@ HWY_INLINE void ShadeOwnersLoop(const BatchContext& c, const OwnersJob& job) {
     const auto m = hn::FirstN(d, count);
     const int32_t first = job.owner[i];
     const VI own = hn::IfThenElseZero(hn::RebindMask(di, m),
-                                      hn::Sub(hn::MaskedLoad(hn::RebindMask(di, m), di, job.owner + i),
+                                      hn::Sub(LoadLanesU(hn::RebindMask(di, m), di, job.owner + i),
                                               hn::Set(di, first)));
-    return Lanes{hn::MaskedLoad(m, d, job.dx + i), hn::MaskedLoad(m, d, job.dy + i), size_t(first),
+    return Lanes{LoadLanesU(m, d, job.dx + i), LoadLanesU(m, d, job.dy + i), size_t(first),
                  hn::IndicesFromVec(d, own), count};
   };
   auto row = [&](const Lanes& ln, int r) { return hn::TableLookupLanes(hn::LoadU(d, tab.v[r] + ln.first), ln.idx); };
@@ -786,7 +809,11 @@ HWY_INLINE void ShadeOwnersLoop(const BatchContext& c, const OwnersJob& job) {
     for (size_t k = 0; k < group && i + k < job.n; k += lanes) {
       const Lanes ln = lanes_at(i + k);
       PreV pv;
-      pv.w = hn::Div(one, plane_at(ln, 0));
+      if (kTex && job.w) {
+        pv.w = LoadLanesU(hn::FirstN(d, ln.count), d, job.w + i + k);
+      } else {
+        pv.w = hn::Div(one, plane_at(ln, 0));
+      }
       BlinnHalf(d, c, V3{hn::Mul(plane_at(ln, 3), pv.w), hn::Mul(plane_at(ln, 6), pv.w), hn::Mul(plane_at(ln, 9), pv.w)},
                 pv);
       pre.store(d, pv, k);
@@ -805,6 +832,12 @@ HWY_INLINE void ShadeOwnersLoop(const BatchContext& c, const OwnersJob& job) {
         return hn::IfThenElse(cst, row(ln, r), hn::Mul(plane_at(ln, r), w));
       };
       V3 rgb = {attr(const_c, 21), attr(const_c, 24), attr(const_c, 27)};
+      if constexpr (kTex) {
+        const auto m = hn::FirstN(d, ln.count);
+        const size_t at = i + k;
+        rgb = {hn::Mul(rgb.x, LoadLanesU(m, d, job.tex_r + at)), hn::Mul(rgb.y, LoadLanesU(m, d, job.tex_g + at)),
+               hn::Mul(rgb.z, LoadLanesU(m, d, job.tex_b + at))};
+      }
       V3 n = {attr(const_n, 12), attr(const_n, 15), attr(const_n, 18)};
       n = {hn::Xor(n.x, sign), hn::Xor(n.y, sign), hn::Xor(n.z, sign)};
       const VF a = Dot(n, n);
@@ -820,7 +853,13 @@ HWY_INLINE void ShadeOwnersLoop(const BatchContext& c, const OwnersJob& job) {
   }
 }
 
-void ShadeOwnersTarget(const BatchContext& c, const OwnersJob& job) { ShadeOwnersLoop(c, job); }
+void ShadeOwnersTarget(const BatchContext& c, const OwnersJob& job) {
+  if (job.tex_r) {
+    ShadeOwnersLoop<true>(c, job);
+  } else {
+    ShadeOwnersLoop<false>(c, job);
+  }
+}
 
 // The per-target entry points.
 void ShadeBatchTarget(const BatchContext& c, Shading mode, bool perspective, bool eye_at_infinity,
@@ -1022,7 +1061,14 @@ void shade_owners(const ShadeBatch& b, const OwnerTable& table, const int32_t* o
                   const float* dy, int n, uint32_t* rgba) {
   if (n <= 0) return;
   const BatchContext c = lighting_context(lighting_of(b), b.mode);
-  HWY_DYNAMIC_DISPATCH(ShadeOwnersTarget)(c, OwnersJob{&table, owner, dx, dy, size_t(n), rgba});
+  OwnersJob job{&table, owner, dx, dy, size_t(n), rgba};
+  if (b.tex_r) {
+    job.tex_r = b.tex_r;
+    job.tex_g = b.tex_g;
+    job.tex_b = b.tex_b;
+    job.w = b.tex_w;
+  }
+  HWY_DYNAMIC_DISPATCH(ShadeOwnersTarget)(c, job);
 }
 
 void shade_block(const ShadeBatch& b, int32_t fx, int32_t fy, uint64_t mask, uint8_t* color,

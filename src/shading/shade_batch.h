@@ -94,8 +94,11 @@ int add_owner(OwnerTable& table, const SetupTriangle& t);
 // triangle owner[i] and gets the colour shade_batch(b with tri = that
 // triangle) gives it. owner[] must not decrease and may step by at most 1
 // from one fragment to the next (every triangle between two on the list
-// has fragments on it). b.tri and the tex pointers are not read; b must
-// be one shade_owners_serves.
+// has fragments on it). b.tri is not read; b's texture multipliers and w
+// (tex_r, tex_g, tex_b, tex_w), when set, are the list's, one a fragment,
+// as shade_batch reads them; b must be one shade_owners_serves. The arrays
+// need no alignment but must be readable 16 entries past n (targets
+// without masked loads read whole vectors).
 void shade_owners(const ShadeBatch& b, const OwnerTable& table, const int32_t* owner, const float* dx,
                   const float* dy, int n, uint32_t* rgba);
 

@@ -577,6 +577,42 @@ TEST(ShadeOwners, EachFragmentAsItsTriangleAloneOnEveryTarget) {
         }
         EXPECT_EQ(got[size_t(total)], 0xDEADBEEFu) << target << " wrote past the list";
         compared += total;
+        // With a base-colour multiplier and w per fragment (a textured
+        // list's): as shade_batch with the same, run by run.
+        std::vector<float> tex[3], tw;
+        std::mt19937 trng(uint32_t(first) * 31u + uint32_t(light_case));
+        for (auto& c : tex) {
+          for (int i = 0; i < total; ++i) c.push_back(float(trng() % 1025) / 1024.0f);
+          c.resize(size_t(total) + 16, 0.0f);  // (masked loads may read a vector past the list)
+        }
+        for (int i = 0; i < total; ++i) {
+          const SetupTriangle& t = tris[runs[0].k + size_t(owner[size_t(i)])];
+          tw.push_back(1.0f / t.inv_w.at(dx[size_t(i)], dy[size_t(i)]));
+        }
+        tw.resize(size_t(total) + 16, 0.0f);
+        ShadeBatch tb = b;
+        tb.tex_r = tex[0].data();
+        tb.tex_g = tex[1].data();
+        tb.tex_b = tex[2].data();
+        tb.tex_w = tw.data();
+        for (const Run& r : runs) {
+          ShadeBatch one = tb;
+          one.tri = &tris[r.k];
+          one.tex_r += r.start, one.tex_g += r.start, one.tex_b += r.start, one.tex_w += r.start;
+          shade_batch(one, dx.data() + r.start, dy.data() + r.start, r.n, want.data() + r.start);
+        }
+        std::fill(got.begin(), got.end(), 0xDEADBEEFu);
+        shade_owners(tb, table, owner.data(), dx.data(), dy.data(), total, got.data());
+        int tex_bad = 0;
+        for (int i = 0; i < total && tex_bad < 3; ++i) {
+          if (got[size_t(i)] != want[size_t(i)]) {
+            ++tex_bad;
+            ADD_FAILURE() << target << " textured, light of case " << light_case << " fragment " << i << ": got 0x"
+                          << std::hex << got[size_t(i)] << ", want 0x" << want[size_t(i)] << std::dec;
+          }
+        }
+        EXPECT_EQ(got[size_t(total)], 0xDEADBEEFu) << target << " wrote past the textured list";
+        compared += total;
       }
     }
   }
