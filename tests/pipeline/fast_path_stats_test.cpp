@@ -193,6 +193,9 @@ TEST(FastPathStats, DeferredShadingOfTexturedSurfaces) {
 // until the next layer takes it, 12,288 owners a tile. The list is shaded
 // and emptied when it is full, in the middle of a layer: the image is the
 // reference path's all the same, and every pixel is shaded once a list.
+// DeferredShadingPastAFullOwnerList's shader invocations (explained there).
+uint64_t invocations_past_full_list(int w, int h) { return uint64_t(w * h + 2 * 6 * 64 * 64 + 3 * 128); }
+
 TEST(FastPathStats, DeferredShadingPastAFullOwnerList) {
   Scene scene;
   Mesh mesh;
@@ -213,7 +216,26 @@ TEST(FastPathStats, DeferredShadingPastAFullOwnerList) {
       }
     }
   }
+  // The same quads with a base-colour texture, as a scene of their own:
+  // textured owners, resolved each time the owner list is full (the
+  // textured list flushed inside the resolve, the owners set up on demand
+  // in their ring of built triangles), shade as many samples.
+  Mesh textured = mesh;
+  for (const glm::vec3& p : textured.positions) textured.uvs.emplace_back(3.0f * p.x, 2.0f * p.y + 0.5f);
+  textured.material.base_color_texture.texture = 0;
+  std::vector<uint8_t> rgba(8 * 8 * 4);
+  for (size_t i = 0; i < rgba.size(); ++i) rgba[i] = uint8_t(i % 4 == 3 ? 255 : (i * 37) % 251);
+  Scene textured_scene;
+  textured_scene.textures.push_back(make_texture(8, 8, rgba.data(), ColorSpace::kSrgb));
+  textured_scene.meshes.push_back(std::move(textured));
   scene.meshes.push_back(std::move(mesh));
+  {
+    const Rendered tf = render(textured_scene, Shading::kBlinn, RenderPath::kFast);
+    const Rendered tr = render(textured_scene, Shading::kBlinn, RenderPath::kReference);
+    EXPECT_EQ(tf.color, tr.color);
+    EXPECT_EQ(tf.stats.shader_invocations, invocations_past_full_list(kW, kH));
+    EXPECT_EQ(tf.stats.shader_invocations + tf.stats.shading_skipped, tr.stats.shader_invocations);
+  }
   const Rendered f = render(scene, Shading::kBlinn, RenderPath::kFast);
   const Rendered r = render(scene, Shading::kBlinn, RenderPath::kReference);
   EXPECT_EQ(f.color, r.color);
@@ -226,7 +248,7 @@ TEST(FastPathStats, DeferredShadingPastAFullOwnerList) {
   // last row once, and 128 of their pixels twice (their 1408 pixels a
   // layer fill the list 1280 owners into the third layer); in the 8-wide
   // tiles once.
-  EXPECT_EQ(f.stats.shader_invocations, uint64_t(kW * kH + 2 * 6 * 64 * 64 + 3 * 128));
+  EXPECT_EQ(f.stats.shader_invocations, invocations_past_full_list(kW, kH));
   EXPECT_EQ(f.stats.shader_invocations + f.stats.shading_skipped, r.stats.shader_invocations);
 }
 
