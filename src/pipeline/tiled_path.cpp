@@ -679,7 +679,8 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
   // the last segment is the current record's. Sampled, shaded and written
   // before any other record writes a colour (the next record of another
   // material, a tiny one, the tile's end), so that the colours still land
-  // in the records' order.
+  // in the records' order. Under deferred shading (`defer`, below) the
+  // resolve fills it instead, from the textured owners' pixels.
   int tex_n = 0, tex_blocks = 0, tex_segments = 0;
   const MaterialBinding* tex_mat = nullptr;
   bool tex_open = false;

@@ -114,9 +114,9 @@ struct OwnersJob {
   const float* dy;
   size_t n;
   uint32_t* rgba;
-  // The arrays (owner, dx, dy and these) may be unaligned, and must be
+  // A textured list's base-colour multipliers and w per fragment (or
+  // null). These arrays, owner, dx and dy may be unaligned, and must be
   // readable a whole vector past n (LoadLanesU).
-  // A textured list's base-colour multipliers and w per fragment (or null).
   const float* tex_r = nullptr;
   const float* tex_g = nullptr;
   const float* tex_b = nullptr;
@@ -746,16 +746,6 @@ void ShadeMode(const BatchContext& c, Shading mode, bool perspective, bool eye_a
   }
 }
 
-// shade_owners: the Blinn kernel (perspective, finite eye) with each lane's
-// triangle values from the table's columns, by a permutation of the Lanes
-// columns from the vector's first lane's triangle (the list's triangles
-// are consecutive, so a vector's lie within them). The operations are
-// ShadeVector's for kBlinn, lane by lane: a constant normal or colour
-// goes through the same formulas (its plane is (value, 0, 0), read as it
-// is), and the constant normal's n.l, sqrt(n.n) and unit test, which
-// make_context works out once in scalar, are the same operations in the
-// same order on the same values. Two passes over up to 64 fragments, as
-// RunJob's list loop.
 // The lanes m of p, the others 0; p need not be aligned. Where the target
 // has no masked load (SSE4 and below: Highway's MaskedLoad is an aligned
 // whole-vector load there) a whole vector is read: the lists shade_owners
@@ -769,8 +759,18 @@ HWY_INLINE hn::Vec<D> LoadLanesU(M m, D d, const T* HWY_RESTRICT p) {
 #endif
 }
 
-// kTex: the base colour multiplied by job.tex_r, tex_g, tex_b (as
-// ShadeVector does with a TexV), and w read from job.w where it is given.
+// shade_owners: the Blinn kernel (perspective, finite eye) with each lane's
+// triangle values from the table's columns, by a permutation of the Lanes
+// columns from the vector's first lane's triangle (the list's triangles
+// are consecutive, so a vector's lie within them). The operations are
+// ShadeVector's for kBlinn, lane by lane: a constant normal or colour
+// goes through the same formulas (its plane is (value, 0, 0), read as it
+// is), and the constant normal's n.l, sqrt(n.n) and unit test, which
+// make_context works out once in scalar, are the same operations in the
+// same order on the same values. Two passes over up to 64 fragments, as
+// RunJob's list loop. kTex: the base colour multiplied by job.tex_r,
+// tex_g, tex_b (as ShadeVector does with a TexV), and w read from job.w
+// where it is given.
 template <bool kTex>
 HWY_INLINE void ShadeOwnersLoop(const BatchContext& c, const OwnersJob& job) {
   const DF d;
