@@ -558,27 +558,34 @@ TEST(ShadeOwners, EachFragmentAsItsTriangleAloneOnEveryTarget) {
       const int total = int(dx.size());
       for (const std::string& target : simd_targets()) {
         ASSERT_TRUE(set_simd_target(target)) << target;
-        std::vector<uint32_t> want(static_cast<size_t>(total));
-        for (const Run& r : runs) {
-          ShadeBatch one = b;
-          one.tri = &tris[r.k];
-          shade_batch(one, dx.data() + r.start, dy.data() + r.start, r.n, want.data() + r.start);
-        }
-        std::vector<uint32_t> got(size_t(total) + 1, 0xDEADBEEFu);
-        shade_owners(b, table, owner.data(), dx.data(), dy.data(), total, got.data());
-        int bad = 0;
-        for (int i = 0; i < total && bad < 3; ++i) {
-          if (got[size_t(i)] != want[size_t(i)]) {
-            ++bad;
-            ADD_FAILURE() << target << " light of case " << light_case << " fragment " << i << " of triangle "
-                          << first + size_t(owner[size_t(i)]) << ": got 0x" << std::hex << got[size_t(i)]
-                          << ", want 0x" << want[size_t(i)] << std::dec;
+        // shade_owners over the whole list against shade_batch run by run,
+        // with the same lists (`lists`: b, with texture multipliers and w
+        // per fragment or without).
+        auto check = [&](const ShadeBatch& lists, const char* what) {
+          std::vector<uint32_t> want(static_cast<size_t>(total));
+          for (const Run& r : runs) {
+            ShadeBatch one = lists;
+            one.tri = &tris[r.k];
+            if (one.tex_r) one.tex_r += r.start, one.tex_g += r.start, one.tex_b += r.start, one.tex_w += r.start;
+            shade_batch(one, dx.data() + r.start, dy.data() + r.start, r.n, want.data() + r.start);
           }
-        }
-        EXPECT_EQ(got[size_t(total)], 0xDEADBEEFu) << target << " wrote past the list";
-        compared += total;
+          std::vector<uint32_t> got(size_t(total) + 1, 0xDEADBEEFu);
+          shade_owners(lists, table, owner.data(), dx.data(), dy.data(), total, got.data());
+          int bad = 0;
+          for (int i = 0; i < total && bad < 3; ++i) {
+            if (got[size_t(i)] != want[size_t(i)]) {
+              ++bad;
+              ADD_FAILURE() << target << what << " light of case " << light_case << " fragment " << i
+                            << " of triangle " << first + size_t(owner[size_t(i)]) << ": got 0x" << std::hex
+                            << got[size_t(i)] << ", want 0x" << want[size_t(i)] << std::dec;
+            }
+          }
+          EXPECT_EQ(got[size_t(total)], 0xDEADBEEFu) << target << what << " wrote past the list";
+          compared += total;
+        };
+        check(b, "");
         // With a base-colour multiplier and w per fragment (a textured
-        // list's): as shade_batch with the same, run by run.
+        // list's).
         std::vector<float> tex[3], tw;
         std::mt19937 trng(uint32_t(first) * 31u + uint32_t(light_case));
         for (auto& c : tex) {
@@ -595,24 +602,7 @@ TEST(ShadeOwners, EachFragmentAsItsTriangleAloneOnEveryTarget) {
         tb.tex_g = tex[1].data();
         tb.tex_b = tex[2].data();
         tb.tex_w = tw.data();
-        for (const Run& r : runs) {
-          ShadeBatch one = tb;
-          one.tri = &tris[r.k];
-          one.tex_r += r.start, one.tex_g += r.start, one.tex_b += r.start, one.tex_w += r.start;
-          shade_batch(one, dx.data() + r.start, dy.data() + r.start, r.n, want.data() + r.start);
-        }
-        std::fill(got.begin(), got.end(), 0xDEADBEEFu);
-        shade_owners(tb, table, owner.data(), dx.data(), dy.data(), total, got.data());
-        int tex_bad = 0;
-        for (int i = 0; i < total && tex_bad < 3; ++i) {
-          if (got[size_t(i)] != want[size_t(i)]) {
-            ++tex_bad;
-            ADD_FAILURE() << target << " textured, light of case " << light_case << " fragment " << i << ": got 0x"
-                          << std::hex << got[size_t(i)] << ", want 0x" << want[size_t(i)] << std::dec;
-          }
-        }
-        EXPECT_EQ(got[size_t(total)], 0xDEADBEEFu) << target << " wrote past the textured list";
-        compared += total;
+        check(tb, " textured,");
       }
     }
   }
