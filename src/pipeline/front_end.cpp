@@ -250,23 +250,65 @@ void FrontEnd::setup_on_demand(const BinRecord& r, SetupTriangle& out) const {
   const size_t m = r.mesh;
   const uint64_t t = uint64_t(r.id) - triangle_base_[m];
   const uint32_t* idx = &f.scene->meshes[m].indices[3 * t];
-  // As setup_chunk's `process` found it (on the fast path, from the frame's
-  // vertex arrays: setup on demand leaves out meshes with their own vertex
-  // stage).
+  // setup_chunk's `process` on the frame's vertex arrays found this
+  // triangle inside every plane and kept it (setup on demand leaves out
+  // meshes with their own vertex stage), and the record holds what
+  // setup_geometry and setup_planes made of it then: the oriented
+  // vertices (vertex 0 first, 1 and 2 swapped for a counter-clockwise
+  // one), the depth and 1/w planes and the polygon offset. What is left to
+  // read is whether the swap happened (the snapped vertex 1 is the
+  // record's, else setup swapped it: the two differ, or the area were 0)
+  // and each corner's 1/w.
+  const uint64_t base = vertex_base_[m];
+  const uint64_t slot1 = base + idx[1];
+  const bool swapped = !(vertices_.x[slot1] == r.x[1] && vertices_.y[slot1] == r.y[1]);
+  TriangleGeometry& geo = out;
+  for (int k = 0; k < 3; ++k) geo.x[k] = r.x[k], geo.y[k] = r.y[k];
+  geo.area2 = int64_t(r.x[1] - r.x[0]) * (r.y[2] - r.y[0]) - int64_t(r.x[2] - r.x[0]) * (r.y[1] - r.y[0]);
+  const SetupParams& sp = mesh_params_[m];
+  const SampleBox box = sample_box(r.x, r.y, sp.sample_lo, sp.sample_hi, sp.width, sp.height);
+  geo.min_x = box.min_x, geo.max_x = box.max_x, geo.min_y = box.min_y, geo.max_y = box.max_y;
+  geo.back_facing = !swapped;  // (setup_geometry: back iff area2 > 0, swapped iff area2 < 0)
+  out.depth = r.depth;
+  out.depth_offset = r.depth_offset;
+  out.inv_w = r.inv_w;
+  // The caller's order (before the swap), as setup_planes takes it.
+  const int o1 = swapped ? 2 : 1, o2 = swapped ? 1 : 2;
   SnappedVertex s[3];
-  uint8_t oc = 0;
-  for (int k = 0; k < 3; ++k) {
-    const uint64_t slot = vertex_base_[m] + idx[k];
-    s[k] = vertices_.snapped(slot);
-    oc |= vertices_.outcode[slot];
-  }
-  TriangleGeometry geo;
-  bool swapped = false;
-  setup_geometry(s, mesh_params_[m], geo, swapped, f.simd && oc == 0);
+  s[0] = SnappedVertex{r.x[0], r.y[0], vertices_.r[base + idx[0]], 0.0f, true};
+  s[1] = SnappedVertex{r.x[o1], r.y[o1], vertices_.r[slot1], 0.0f, true};
+  s[2] = SnappedVertex{r.x[o2], r.y[o2], vertices_.r[base + idx[2]], 0.0f, true};
   ClipVertex cv[3];
   glm::vec4 flat_color;
   corner_varyings(f, m, t, true, cv, flat_color);
-  set_up_inside(s, geo, swapped, cv, mesh_params_[m], r.id, r.mesh, flat_color, out);
+  const ClipVertex* v[3] = {&cv[0], &cv[1], &cv[2]};
+  setup_varying_planes(s, v, swapped, sp, out);
+  out.id = r.id;
+  out.mesh = r.mesh;
+  out.flat_color = flat_color;
+}
+
+void FrontEnd::prefetch_setup(const BinRecord& r, int step) const {
+  const Mesh& mesh = frame_.scene->meshes[r.mesh];
+  const uint32_t* idx = &mesh.indices[3 * (uint64_t(r.id) - triangle_base_[r.mesh])];
+  if (step == 0) {
+    __builtin_prefetch(idx);
+    return;
+  }
+  const uint32_t mask = frame_.params.varying_mask;
+  for (int k = 0; k < 3; ++k) {
+    const uint32_t i = idx[k];
+    const uint64_t slot = vertex_base_[r.mesh] + i;
+    if (k == 1) {  // (the swap test's)
+      __builtin_prefetch(vertices_.x + slot);
+      __builtin_prefetch(vertices_.y + slot);
+    }
+    __builtin_prefetch(vertices_.r + slot);
+    __builtin_prefetch(mesh.positions.data() + i);
+    if (!mesh.normals.empty() && ((mask >> kVarNormal) & 7)) __builtin_prefetch(mesh.normals.data() + i);
+    if (!mesh.uvs.empty() && ((mask >> kVarUv) & 3)) __builtin_prefetch(mesh.uvs.data() + i);
+    if (!mesh.colors.empty()) __builtin_prefetch(mesh.colors.data() + i);
+  }
 }
 
 void FrontEnd::setup_chunk(const FrontEndFrame& f, FrontEndChunk& chunk, TargetVector<BinRecord>& records,

@@ -128,10 +128,15 @@ class FrontEnd {
   RenderStats stats() const;  // summed over the chunks
 
   // The SetupTriangle of record r (index kSetupOnDemand) of the last run(),
-  // bit for bit what setup_chunk would have stored: the same vertex-stage
-  // output, setup_geometry, corner varyings and setup_planes. Safe on any
-  // thread until the next run().
+  // bit for bit what setup_chunk would have stored: its geometry, depth
+  // and 1/w planes from the record (which setup made from the same
+  // vertex-stage output), the corner varyings and setup_varying_planes.
+  // Safe on any thread until the next run().
   void setup_on_demand(const BinRecord& r, SetupTriangle& out) const;
+  // Prefetches for setup_on_demand(r), in two steps a few records apart:
+  // step 0 asks for r's indices; step 1 reads them and asks for the
+  // vertex-stage output and the mesh attributes the setup will read.
+  void prefetch_setup(const BinRecord& r, int step) const;
 
  private:
   void setup_chunk(const FrontEndFrame& frame, FrontEndChunk& chunk, TargetVector<BinRecord>& records, uint64_t first,

@@ -834,7 +834,16 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
       shared_n = 0;
       ts.owner_table.count = 0;
     };
+    // Setup on demand reads the mesh out of order: its lines are asked for
+    // a few owners ahead (the indices 16 ahead, what they point to 6).
+    auto prefetch = [&](int i, int step) {
+      if (i < n && ts.deferred[i].rec->index == kSetupOnDemand) front_end.prefetch_setup(*ts.deferred[i].rec, step);
+    };
+    for (int i = 0; i < 16; ++i) prefetch(i, 0);
+    for (int i = 0; i < 6; ++i) prefetch(i, 1);
     for (int i = 0; i < n; ++i) {
+      prefetch(i + 16, 0);
+      prefetch(i + 6, 1);
       if (ts.head[i] < 0 && ts.part_head[i] < 0) continue;
       const BinRecord& t = *ts.deferred[i].rec;
       bool built = t.index != kSetupOnDemand;

@@ -134,20 +134,26 @@ SetupResult setup_geometry(const SnappedVertex s_in[3], const SetupParams& param
   return SetupResult::kKept;
 }
 
-void setup_planes(const SnappedVertex s_in[3], const ClipVertex* const v_in[3], bool swapped,
-                  const SetupParams& params, SetupTriangle& out) {
-  const SnappedVertex* s[3] = {&s_in[0], swapped ? &s_in[2] : &s_in[1], swapped ? &s_in[1] : &s_in[2]};
-  const ClipVertex* v[3] = {v_in[0], swapped ? v_in[2] : v_in[1], swapped ? v_in[1] : v_in[2]};
-  const double sc = 1.0 / kSubpixelScale;
-  const double dx1 = (s[1]->x - s[0]->x) * sc, dy1 = (s[1]->y - s[0]->y) * sc;
-  const double dx2 = (s[2]->x - s[0]->x) * sc, dy2 = (s[2]->y - s[0]->y) * sc;
-  const double inv_det = 1.0 / (dx1 * dy2 - dx2 * dy1);
+namespace {
 
-  const float d[3] = {s[0]->depth, s[1]->depth, s[2]->depth};
-  out.depth = make_plane(d, dx1, dy1, dx2, dy2, inv_det);
-  out.depth_offset = polygon_offset(out.depth, d, params.offset, params.reversed_z || params.ndc_reversed);
-  const float r[3] = {s[0]->r, s[1]->r, s[2]->r};
-  out.inv_w = make_plane(r, dx1, dy1, dx2, dy2, inv_det);
+// The snapped vertices' offsets from vertex 0, in pixels, and the inverse
+// determinant every plane divides by (in the oriented order).
+struct PlaneBasis {
+  double dx1, dy1, dx2, dy2, inv_det;
+};
+
+PlaneBasis plane_basis(const SnappedVertex* const s[3]) {
+  const double sc = 1.0 / kSubpixelScale;
+  PlaneBasis b;
+  b.dx1 = (s[1]->x - s[0]->x) * sc, b.dy1 = (s[1]->y - s[0]->y) * sc;
+  b.dx2 = (s[2]->x - s[0]->x) * sc, b.dy2 = (s[2]->y - s[0]->y) * sc;
+  b.inv_det = 1.0 / (b.dx1 * b.dy2 - b.dx2 * b.dy1);
+  return b;
+}
+
+// setup_planes' varyings, in the oriented order.
+void varying_planes(const SnappedVertex* const s[3], const ClipVertex* const v[3], const PlaneBasis& b,
+                    const SetupParams& params, SetupTriangle& out) {
   const bool perspective = params.interpolation == Interpolation::kPerspective;
   uint32_t varyings = params.varying_mask & ((1u << kNumVaryings) - 1);
   // Slots first .. first + count - 1, all needed and equal at the three
@@ -168,8 +174,30 @@ void setup_planes(const SnappedVertex s_in[3], const ClipVertex* const v_in[3], 
     const int k = __builtin_ctz(mask);
     float q[3];
     for (int i = 0; i < 3; ++i) q[i] = perspective ? v[i]->var[k] * s[i]->r : v[i]->var[k];
-    out.var[k] = make_plane(q, dx1, dy1, dx2, dy2, inv_det);
+    out.var[k] = make_plane(q, b.dx1, b.dy1, b.dx2, b.dy2, b.inv_det);
   }
+}
+
+}  // namespace
+
+void setup_planes(const SnappedVertex s_in[3], const ClipVertex* const v_in[3], bool swapped,
+                  const SetupParams& params, SetupTriangle& out) {
+  const SnappedVertex* s[3] = {&s_in[0], swapped ? &s_in[2] : &s_in[1], swapped ? &s_in[1] : &s_in[2]};
+  const ClipVertex* v[3] = {v_in[0], swapped ? v_in[2] : v_in[1], swapped ? v_in[1] : v_in[2]};
+  const PlaneBasis b = plane_basis(s);
+  const float d[3] = {s[0]->depth, s[1]->depth, s[2]->depth};
+  out.depth = make_plane(d, b.dx1, b.dy1, b.dx2, b.dy2, b.inv_det);
+  out.depth_offset = polygon_offset(out.depth, d, params.offset, params.reversed_z || params.ndc_reversed);
+  const float r[3] = {s[0]->r, s[1]->r, s[2]->r};
+  out.inv_w = make_plane(r, b.dx1, b.dy1, b.dx2, b.dy2, b.inv_det);
+  varying_planes(s, v, b, params, out);
+}
+
+void setup_varying_planes(const SnappedVertex s_in[3], const ClipVertex* const v_in[3], bool swapped,
+                          const SetupParams& params, SetupTriangle& out) {
+  const SnappedVertex* s[3] = {&s_in[0], swapped ? &s_in[2] : &s_in[1], swapped ? &s_in[1] : &s_in[2]};
+  const ClipVertex* v[3] = {v_in[0], swapped ? v_in[2] : v_in[1], swapped ? v_in[1] : v_in[2]};
+  varying_planes(s, v, plane_basis(s), params, out);
 }
 
 SetupResult setup_triangle(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c,

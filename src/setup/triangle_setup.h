@@ -141,6 +141,12 @@ SetupResult setup_geometry(const SnappedVertex s[3], const SetupParams& params, 
 void setup_planes(const SnappedVertex s[3], const ClipVertex* const v[3], bool swapped,
                   const SetupParams& params, SetupTriangle& out);
 
+// setup_planes without depth, depth_offset and 1/w (the caller has them:
+// setup on demand, from the triangle's bin record); of s only x, y and r
+// are read.
+void setup_varying_planes(const SnappedVertex s[3], const ClipVertex* const v[3], bool swapped,
+                          const SetupParams& params, SetupTriangle& out);
+
 // Sets up triangle (a, b, c) into `out`. kDegenerate: zero area after
 // snapping; kEmpty: covers no sample of the image's bounding box (or, in
 // single-sample rendering with a box of at most 2x2 pixels, none of them).
