@@ -1325,10 +1325,27 @@ void TiledPath::write_out(TileState& ts) const {
                 ts.color_is_clear ? static_cast<const void*>(clear_row) : ts.color + 4 * kTileSize * size_t(y),
                 4 * size_t(tw));
     const float* src = ts.z + size_t(y / kBlockSize) * kTileBlocks * kBlockPixels + size_t(y % kBlockSize) * kBlockSize;
-    alignas(16) float z_row[kTileSize];
-    for (int x = 0; x < kTileSize; x += kBlockSize)
-      std::memcpy(z_row + x, src + size_t(x / kBlockSize) * kBlockPixels, sizeof(float) * kBlockSize);
-    stream_copy(fb.zbuffer.data() + row, z_row, sizeof(float) * size_t(tw));
+    float* z_out = fb.zbuffer.data() + row;
+#if defined(__SSE2__)
+    if (tw == kTileSize && reinterpret_cast<uintptr_t>(z_out) % 64 == 0) {
+      // A whole row of whole lines (any image width a multiple of 16):
+      // streamed straight from the blocks' rows, two blocks a line.
+      for (int x = 0; x < kTileSize; x += 2 * kBlockSize) {
+        const float* a = src + size_t(x / kBlockSize) * kBlockPixels;
+        const float* b = a + kBlockPixels;
+        _mm_stream_ps(z_out + x, _mm_load_ps(a));
+        _mm_stream_ps(z_out + x + 4, _mm_load_ps(a + 4));
+        _mm_stream_ps(z_out + x + 8, _mm_load_ps(b));
+        _mm_stream_ps(z_out + x + 12, _mm_load_ps(b + 4));
+      }
+    } else
+#endif
+    {
+      alignas(16) float z_row[kTileSize];
+      for (int x = 0; x < kTileSize; x += kBlockSize)
+        std::memcpy(z_row + x, src + size_t(x / kBlockSize) * kBlockPixels, sizeof(float) * kBlockSize);
+      stream_copy(z_out, z_row, sizeof(float) * size_t(tw));
+    }
     if (!fb.depth.empty()) stream_copy(fb.depth.data() + row, ts.depth + kTileSize * size_t(y), sizeof(float) * size_t(tw));
     if (!fb.id.empty()) stream_copy(fb.id.data() + row, ts.id + kTileSize * size_t(y), sizeof(uint32_t) * size_t(tw));
   }
