@@ -361,6 +361,7 @@ struct TiledPath::TileState {
     int32_t next;  // the owner's next part, or -1
   };
   int32_t part_head[kMaxDeferred];
+  int16_t live[kMaxDeferred];  // resolve's owners with a part, in order
   Part parts[kTileSize * kTileSize];  // at most one a pixel
   // resolve's owners under the headlight Blinn-Phong (shade_owners_serves):
   // their sparse samples on one list (list_dx, list_dy, list_pixel), each
@@ -834,17 +835,24 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
       shared_n = 0;
       ts.owner_table.count = 0;
     };
+    // The owners that kept a pixel, in order (under overdraw most of the
+    // deferred records kept none).
+    int live_n = 0;
+    for (int i = 0; i < n; ++i)
+      if (ts.head[i] >= 0 || ts.part_head[i] >= 0) ts.live[live_n++] = i;
     // Setup on demand reads the mesh out of order: its lines are asked for
     // a few owners ahead (the indices 16 ahead, what they point to 6).
-    auto prefetch = [&](int i, int step) {
-      if (i < n && ts.deferred[i].rec->index == kSetupOnDemand) front_end.prefetch_setup(*ts.deferred[i].rec, step);
+    auto prefetch = [&](int j, int step) {
+      if (j >= live_n) return;
+      const BinRecord& t = *ts.deferred[ts.live[j]].rec;
+      if (t.index == kSetupOnDemand) front_end.prefetch_setup(t, step);
     };
-    for (int i = 0; i < 16; ++i) prefetch(i, 0);
-    for (int i = 0; i < 6; ++i) prefetch(i, 1);
-    for (int i = 0; i < n; ++i) {
-      prefetch(i + 16, 0);
-      prefetch(i + 6, 1);
-      if (ts.head[i] < 0 && ts.part_head[i] < 0) continue;
+    for (int j = 0; j < 16; ++j) prefetch(j, 0);
+    for (int j = 0; j < 6; ++j) prefetch(j, 1);
+    for (int j = 0; j < live_n; ++j) {
+      prefetch(j + 16, 0);
+      prefetch(j + 6, 1);
+      const int i = ts.live[j];
       const BinRecord& t = *ts.deferred[i].rec;
       bool built = t.index != kSetupOnDemand;
       build(t, built);
