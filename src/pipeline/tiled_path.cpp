@@ -448,25 +448,32 @@ void TiledPath::bin_chunk(FrontEndChunk& ch, ChunkRecords& cr) const {
   static_assert(std::has_single_bit(unsigned(kTileSize)));
   cr.record_tile.resize(cr.records.size());
   const TileGrid grid{width, height, sample_lo_, sample_hi_, tiles_x_, std::countr_zero(unsigned(kTileSize))};
-  record_tiles(cr.records.data(), cr.records.size(), grid, cr.record_tile.data());
-  for (size_t i = 0; i < cr.records.size(); ++i) {
-    if (const uint32_t b = cr.record_tile[i]; b != kSeveralTiles) {
-      ++ch.bin_start[b + 1];
+  const size_t n = cr.records.size();
+  const BinRecord* records = cr.records.data();
+  const uint32_t* record_tile = cr.record_tile.data();
+  record_tiles(records, n, grid, cr.record_tile.data());
+  // (Through local pointers: stored through, the vectors' own would be
+  // read again after every store.)
+  uint32_t* start = ch.bin_start.data();
+  for (size_t i = 0; i < n; ++i) {
+    if (const uint32_t b = record_tile[i]; b != kSeveralTiles) {
+      ++start[b + 1];
     } else {
-      for_each_touched_tile(cr.records[i], [&](size_t t) { ++ch.bin_start[t + 1]; });
+      for_each_touched_tile(records[i], [&](size_t t) { ++start[t + 1]; });
     }
   }
-  for (size_t b = 0; b < tiles; ++b) ch.bin_start[b + 1] += ch.bin_start[b];
-  ch.bin_items.resize(ch.bin_start[tiles]);
+  for (size_t b = 0; b < tiles; ++b) start[b + 1] += start[b];
+  ch.bin_items.resize(start[tiles]);
   // Fill from a running cursor per tile (bin_start shifted by one).
-  for (size_t b = tiles; b > 0; --b) ch.bin_start[b] = ch.bin_start[b - 1];
-  ch.bin_start[0] = 0;
-  for (size_t i = 0; i < cr.records.size(); ++i) {
-    const BinRecord& r = cr.records[i];
-    if (cr.record_tile[i] != kSeveralTiles)
-      ch.bin_items[ch.bin_start[cr.record_tile[i] + 1]++] = r;
+  for (size_t b = tiles; b > 0; --b) start[b] = start[b - 1];
+  start[0] = 0;
+  BinRecord* items = ch.bin_items.data();
+  for (size_t i = 0; i < n; ++i) {
+    const BinRecord& r = records[i];
+    if (record_tile[i] != kSeveralTiles)
+      items[start[record_tile[i] + 1]++] = r;
     else
-      for_each_touched_tile(r, [&](size_t b) { ch.bin_items[ch.bin_start[b + 1]++] = r; });
+      for_each_touched_tile(r, [&](size_t b) { items[start[b + 1]++] = r; });
   }
 }
 
