@@ -563,6 +563,13 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
   const int ty0 = (tile / tiles_x_) * kTileSize;
   const int tw = std::min(kTileSize, width_ - tx0);
   const int th = std::min(kTileSize, height_ - ty0);
+  // The frame's constants as locals: read through fb, o and fc they were
+  // loaded again after every store into the tile (byte stores may alias
+  // anything).
+  const bool bary_aov = !fb.bary.empty(), normal_aov = !fb.normal.empty(), overdraw_aov = !fb.overdraw.empty();
+  const bool depth_write = o.depth_write;
+  const bool perspective = fc.perspective;
+  const MaterialBinding* const materials = fc.materials;
 
   // Clear the tile's part of every target (prepare_framebuffer only sized
   // them); the colour and depth are kept in `ts` and written out at the end.
@@ -570,9 +577,9 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
   std::fill(std::begin(clear_row), std::end(clear_row), fc.clear_color);
   for (int y = ty0; y < ty0 + th; ++y) {
     const size_t row = size_t(y) * size_t(width_) + size_t(tx0);
-    if (!fb.bary.empty()) std::fill_n(fb.bary.data() + 2 * row, 2 * tw, 0.0f);
-    if (!fb.normal.empty()) std::fill_n(fb.normal.data() + 3 * row, 3 * tw, 0.0f);
-    if (!fb.overdraw.empty()) std::fill_n(fb.overdraw.data() + row, tw, 0u);
+    if (bary_aov) std::fill_n(fb.bary.data() + 2 * row, 2 * tw, 0.0f);
+    if (normal_aov) std::fill_n(fb.normal.data() + 3 * row, 3 * tw, 0.0f);
+    if (overdraw_aov) std::fill_n(fb.overdraw.data() + row, tw, 0u);
   }
   const float clear = fc.clear_depth;
   size_t total = 0;
@@ -631,19 +638,19 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
 
   // Hierarchical Z cannot skip samples whose coverage must be counted per
   // pixel (the overdraw AOV counts every covered sample, at any depth).
-  const bool hiz = fb.overdraw.empty();
+  const bool hiz = !overdraw_aov;
   const bool count_hidden_fragments = o.count_hidden_fragments;
   const DepthFunc func = fc.depth_func;
   const bool shade = o.shading != Shading::kNone;
   // The eye-depth AOV alone (no bary, no normal), perspective camera: SIMD.
-  const bool simd_eye_depth = !fb.depth.empty() && fb.bary.empty() && fb.normal.empty() && !o.ndc && !fc.ortho;
+  const bool simd_eye_depth = depth_aov && !bary_aov && !normal_aov && !o.ndc && !fc.ortho;
 
   // The batch shader's job for triangle `full` under the frame's shading.
   auto batch_of = [&](const SetupTriangle& full) {
     ShadeBatch sb;
     sb.tri = &full;
     sb.mode = o.shading;
-    sb.perspective = fc.perspective;
+    sb.perspective = perspective;
     sb.lighting = &fc.lighting;
     return sb;
   };
@@ -707,7 +714,7 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
       tb.tex_r = ts.r + start;
       tb.tex_g = ts.g + start;
       tb.tex_b = ts.b + start;
-      tb.tex_w = fc.perspective ? ts.pt.w + start : nullptr;  // (block_texture_points' 1 / (1/w))
+      tb.tex_w = perspective ? ts.pt.w + start : nullptr;  // (block_texture_points' 1 / (1/w))
       return tb;
     };
     const bool runs = shade_owners_serves(batch_of(*ts.tex_segment[0].tri));
@@ -772,7 +779,7 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
                        int x0, int y0) {
     open_tex_segment(full, mat);
     const int n = kernels.texture_points(&full.var[kVarUv].v0, &full.var[kVarUv + 1].v0, &full.inv_w.v0, fx, fy,
-                                         fc.perspective, pass, &ts.pt, tex_n);
+                                         perspective, pass, &ts.pt, tex_n);
     add_tex_block(x0, y0, pass, n);
     return n;
   };
@@ -795,7 +802,7 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
   // function of the triangle and the pixel's quad alone (the quad lies in
   // the pixel's 8x8 block), so a pixel's colour is the same sampled at the
   // end, through the textured list, as at once.
-  const bool defer = shade && can_shade_batch(o.shading) && fb.depth.empty() && fb.bary.empty() && fb.normal.empty();
+  const bool defer = shade && can_shade_batch(o.shading) && !depth_aov && !bary_aov && !normal_aov;
   std::fill(std::begin(ts.owned), std::end(ts.owned), uint64_t{0});
   ts.deferred_n = 0;
   // The owned pixels shaded by their owners, owner by owner: a block of one
@@ -867,7 +874,7 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
       const ShadeBatch sb = batch_of(full);
       // A textured owner's parts go on the textured list, in a segment of
       // its own (one list while the material stays the same).
-      const MaterialBinding& mat = fc.materials[t.mesh];
+      const MaterialBinding& mat = materials[t.mesh];
       const bool textured_owner = bool(mat.base_color);
       tex_open = false;
       if (textured_owner && tex_n != 0 && &mat != tex_mat) flush_textured();
@@ -957,11 +964,11 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
   // conservative).
   auto raster_tiny = [&](const FrontEndChunk& ch, const BinRecord& t, const PixelEdge* e, int x_lo, int y_lo,
                          int x_hi, int y_hi) {
-    const MaterialBinding& mat = fc.materials[t.mesh];
+    const MaterialBinding& mat = materials[t.mesh];
     const bool opaque = !mat.alpha_mask && !mat.transparent;
-    const bool record_only = !shade && opaque && (!depth_aov || simd_eye_depth) && fb.bary.empty() && fb.normal.empty();
+    const bool record_only = !shade && opaque && (!depth_aov || simd_eye_depth) && !bary_aov && !normal_aov;
     const bool batch = shade && opaque && can_shade_batch(o.shading) && !mat.base_color;
-    const bool writes = o.depth_write && !mat.transparent;
+    const bool writes = depth_write && !mat.transparent;
     const SetupTriangle& full = full_of(ch, t);  // (a reference: read only when used)
     bool built = t.index != kSetupOnDemand;
     // (Textured records defer as the batch ones: see `defer`.)
@@ -974,7 +981,7 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
             e[2].e00 + e[2].a * x + e[2].b * y < 0)
           continue;
         ++counters.fragments;
-        if (!fb.overdraw.empty()) ++fb.overdraw[size_t(y) * size_t(width_) + size_t(x)];
+        if (overdraw_aov) ++fb.overdraw[size_t(y) * size_t(width_) + size_t(x)];
         const int lx = x - tx0, ly = y - ty0;
         const int b = (ly / kBlockSize) * kTileBlocks + lx / kBlockSize;
         float* zslot = ts.z + size_t(b) * kBlockPixels + size_t((ly % kBlockSize) * kBlockSize + lx % kBlockSize);
@@ -984,7 +991,7 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
         if (!depth_passes(func, z, *zslot)) continue;
         if (!record_only && !deferred) build(t, built);
         if (record_only || batch || deferred) {
-          if (o.depth_write) *zslot = z;
+          if (depth_write) *zslot = z;
           ++counters.shaded;
           if (id_aov) ts.id[tile_index(x, y)] = t.id;
           if (record_only) {
@@ -1032,7 +1039,7 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
         for (int line = 0; line < 5; ++line) __builtin_prefetch(base + 64 * line);
       }
       const BinRecord& t = *it;
-      const MaterialBinding& mat = fc.materials[t.mesh];
+      const MaterialBinding& mat = materials[t.mesh];
       const bool textured = textured_batch(mat);
       // The textured list goes on only with another record of its material.
       tex_open = false;
@@ -1135,12 +1142,12 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
       // sample by sample in fragment_after_depth.)
       const bool batch = !mat.alpha_mask && !mat.transparent &&
                          (!shade || (can_shade_batch(o.shading) && !mat.base_color));
-      const bool kernel_writes = o.depth_write && (batch || textured);
+      const bool kernel_writes = depth_write && (batch || textured);
 
       // The full record, read only once a sample is to be shaded.
       const SetupTriangle& full = full_of(ch, t);
       bool built = t.index != kSetupOnDemand;
-      const bool need_full = shade || !fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty();
+      const bool need_full = shade || depth_aov || bary_aov || normal_aov;
       const bool deferred = defer && batch;
       const bool deferred_textured = defer && textured;  // (see `defer`)
       int index = -1;  // deferred: t's owner index, once it has one
@@ -1200,7 +1207,7 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
             want_full = false;
           }
           counters.fragments += cover == ~uint64_t{0} ? uint64_t(kBlockPixels) : uint64_t(bit_count(cover));
-          if (!fb.overdraw.empty()) {
+          if (overdraw_aov) {
             for (uint64_t m = cover; m; m &= m - 1) {
               const int p = std::countr_zero(m);
               ++fb.overdraw[size_t(y0 + p / kBlockSize) * size_t(width_) + size_t(x0 + p % kBlockSize)];
@@ -1245,7 +1252,7 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
               // The common visibility output: eye depth w of a perspective camera.
               kernels.reciprocal(t.inv_w.v0, t.inv_w.dvdx, t.inv_w.dvdy, args.fx, args.fy, pass, depth_at(x0, y0),
                                  size_t(kTileSize));
-            } else if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
+            } else if (depth_aov || bary_aov || normal_aov) {
               for (uint64_t m = pass; m; m &= m - 1) {
                 const int p = std::countr_zero(m);
                 fragment_aovs(fc, full, x0 + p % kBlockSize, y0 + p / kBlockSize,
@@ -1263,7 +1270,7 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
               continue;
             }
             const int n = tex_block(full, mat, args.fx, args.fy, pass, x0, y0);
-            if (!fb.depth.empty() || !fb.bary.empty() || !fb.normal.empty()) {
+            if (depth_aov || bary_aov || normal_aov) {
               for (uint64_t m = pass; m; m &= m - 1) {
                 const int p = std::countr_zero(m);
                 const int x = x0 + p % kBlockSize, y = y0 + p / kBlockSize;
@@ -1278,7 +1285,7 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
               const float z = sample_depth(full, offset_x(full, x), offset_y(full, y));
               fragment_after_depth(fc, full, x, y, z, zb + p, color_at(x, y), aov_at(x, y), counters);
             }
-            if (o.depth_write) {
+            if (depth_write) {
               block_depth_range(zb, range);
               ts.zmin[b] = range[0];
               ts.zmax[b] = range[1];
