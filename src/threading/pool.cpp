@@ -39,18 +39,27 @@ ThreadPool::~ThreadPool() {
     stop_.store(true);
   }
   start_cv_.notify_all();
-  for (std::thread& t : workers_) t.join();
+  for (const std::unique_ptr<Worker>& w : workers_) w->thread.join();
+}
+
+bool ThreadPool::claim(Worker& w, uint64_t g) {
+  uint64_t prev = w.claimed.load();
+  while (prev < g)
+    if (w.claimed.compare_exchange_weak(prev, g)) return true;
+  return false;
 }
 
 void ThreadPool::ensure(int threads) {
   while (int(workers_.size()) < threads - 1) {
     const int index = int(workers_.size()) + 1;  // job index 0 is the caller's
+    Worker& w = *workers_.emplace_back(std::make_unique<Worker>());
+    w.claimed.store(generation_.load());
     // (It waits for the generation after this one: the next run().)
-    workers_.emplace_back([this, index, seen = generation_.load()] { worker_main(index, seen); });
+    w.thread = std::thread([this, &w, index, seen = generation_.load()] { worker_main(w, index, seen); });
   }
 }
 
-void ThreadPool::worker_main(int index, unsigned seen) {
+void ThreadPool::worker_main(Worker& self, int index, uint64_t seen) {
   for (;;) {
     spin_until([&] { return stop_.load(std::memory_order_relaxed) ||
                             generation_.load(std::memory_order_relaxed) != seen; });
@@ -63,6 +72,7 @@ void ThreadPool::worker_main(int index, unsigned seen) {
       if (index >= job_count_) continue;
       job = job_;
     }
+    if (!claim(self, seen)) continue;  // the caller took it
     job(index);
     if (pending_.fetch_sub(1) == 1) {
       // The last one: wake the caller if it sleeps (under the lock, so that
@@ -86,8 +96,17 @@ void ThreadPool::run_job(int n, Job fn) {
     pending_.store(n - 1);
     generation_.fetch_add(1);
   }
+  const uint64_t g = generation_.load();  // (only this thread changes it)
   start_cv_.notify_all();
   fn(0);
+  // The parts no worker has started: here, at once, rather than after the
+  // worker's wake-up.
+  for (int k = 1; k < n; ++k) {
+    if (claim(*workers_[size_t(k - 1)], g)) {
+      fn(k);
+      pending_.fetch_sub(1);
+    }
+  }
   if (spin_until([&] { return pending_.load() == 0; })) return;
   std::unique_lock<std::mutex> lock(mutex_);
   done_cv_.wait(lock, [&] { return pending_.load() == 0; });

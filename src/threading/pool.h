@@ -10,11 +10,18 @@
 // variables. A sleeping thread's wake-up is a system call on one side and
 // a reschedule on the other; on a virtual machine whose idle vCPU the host
 // has taken back, measured at 0.1 to 3.6 ms a call (docs/PERFORMANCE.md).
+// So that such a wake-up never holds the caller up, each fn(k) is claimed
+// by whoever starts it first: the caller, done with fn(0), runs every
+// fn(k) that no worker has started yet itself (the jobs split their work
+// dynamically or by k, so this changes only who computes what), and a
+// worker that wakes too late finds its part taken.
 #pragma once
 
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
+#include <memory>
 #include <type_traits>
 #include <mutex>
 #include <thread>
@@ -50,10 +57,20 @@ class ThreadPool {
     void* fn = nullptr;
     void operator()(int k) const { call(fn, k); }
   };
+  // A worker's thread and the last generation whose job index it (or the
+  // caller, for it) claimed. (Behind a pointer: the caller adds workers
+  // while late ones may still read theirs.)
+  struct Worker {
+    std::thread thread;
+    std::atomic<uint64_t> claimed{0};
+  };
+  // Whether this call takes job index `w`'s part of generation g (once per
+  // generation, and never for a generation older than one already taken).
+  static bool claim(Worker& w, uint64_t g);
   void run_job(int n, Job job);
-  void worker_main(int index, unsigned seen);
+  void worker_main(Worker& self, int index, uint64_t seen);
 
-  std::vector<std::thread> workers_;
+  std::vector<std::unique_ptr<Worker>> workers_;
   std::mutex mutex_;
   std::condition_variable start_cv_, done_cv_;
   // Written under mutex_; generation_ and stop_ are also read by the
@@ -61,7 +78,7 @@ class ThreadPool {
   Job job_;
   int job_count_ = 0;
   std::atomic<int> pending_{0};
-  std::atomic<unsigned> generation_{0};
+  std::atomic<uint64_t> generation_{0};
   std::atomic<bool> stop_{false};
 };
 

@@ -1,7 +1,8 @@
 // ThreadPool: run(n, fn) calls each fn(k) exactly once and returns after
 // all of them, whether its workers are still spinning from the last run()
-// or asleep, and a pool grown between runs gives its new workers only the
-// runs that come after.
+// or asleep (then the caller takes the parts they have not started), and
+// a pool grown between runs gives its new workers only the runs that come
+// after.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -99,6 +100,31 @@ TEST(ThreadPool, RunsAfterTheWorkersSleptCallEachIndexOnce) {
       EXPECT_EQ(c.value[size_t(k)], round) << "k " << k << " round " << round;
     }
   }
+}
+
+TEST(ThreadPool, TheCallerTakesThePartsOfWorkersStillAsleep) {
+  Watchdog watchdog;
+  // After a gap the workers sleep; the caller's own part is empty, so it
+  // is done long before a worker's wake-up (microseconds at best) and runs
+  // the other parts itself instead of waiting. Each part still runs once,
+  // and the late workers find nothing to do (the next runs check that).
+  ThreadPool pool;
+  pool.ensure(3);
+  int caller_took = 0;
+  for (int round = 0; round < 20; ++round) {
+    std::this_thread::sleep_for(ThreadPool::kSpin * 4);
+    Counts c;
+    std::array<std::thread::id, 3> ran_on{};
+    pool.run(3, [&](int k) {
+      c.calls[size_t(k)].fetch_add(1);
+      ran_on[size_t(k)] = std::this_thread::get_id();
+    });
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(c.calls[size_t(k)].load(), 1) << "k " << k << " round " << round;
+    EXPECT_EQ(ran_on[0], std::this_thread::get_id());
+    caller_took += ran_on[1] == std::this_thread::get_id() || ran_on[2] == std::this_thread::get_id();
+    run_and_check(pool, 3, round);  // (straight after: the late workers' wake-ups)
+  }
+  EXPECT_GT(caller_took, 0) << "the caller never ran a sleeping worker's part";
 }
 
 TEST(ThreadPool, WorkersAddedBetweenRunsTakeOnlyLaterRuns) {
