@@ -828,17 +828,22 @@ HWY_INLINE void ShadeOwnersLoop(const BatchContext& c, const OwnersJob& job) {
       const auto const_c = hn::RebindMask(d, hn::Ne(hn::And(fli, hn::Set(di, 2)), hn::Zero(di)));
       const VF sign = hn::BitCast(d, hn::IfThenElseZero(hn::Ne(hn::And(fli, hn::Set(di, 4)), hn::Zero(di)),
                                                         hn::Set(di, int32_t(0x80000000u))));
-      auto attr = [&](const auto& cst, int r) {  // a constant's value, else the interpolated one
-        return hn::IfThenElse(cst, row(ln, r), hn::Mul(plane_at(ln, r), w));
+      // A constant's value, else the interpolated one; where every lane's
+      // is constant (a material colour, a flat face: most vectors), the
+      // value alone, without the planes.
+      auto attr3 = [&](const auto& cst, int r) {
+        if (hn::AllTrue(d, cst)) return V3{row(ln, r), row(ln, r + 3), row(ln, r + 6)};
+        auto one_attr = [&](int q) { return hn::IfThenElse(cst, row(ln, q), hn::Mul(plane_at(ln, q), w)); };
+        return V3{one_attr(r), one_attr(r + 3), one_attr(r + 6)};
       };
-      V3 rgb = {attr(const_c, 21), attr(const_c, 24), attr(const_c, 27)};
+      V3 rgb = attr3(const_c, 21);
       if constexpr (kTex) {
         const auto m = hn::FirstN(d, ln.count);
         const size_t at = i + k;
         rgb = {hn::Mul(rgb.x, LoadLanesU(m, d, job.tex_r + at)), hn::Mul(rgb.y, LoadLanesU(m, d, job.tex_g + at)),
                hn::Mul(rgb.z, LoadLanesU(m, d, job.tex_b + at))};
       }
-      V3 n = {attr(const_n, 12), attr(const_n, 15), attr(const_n, 18)};
+      V3 n = attr3(const_n, 12);
       n = {hn::Xor(n.x, sign), hn::Xor(n.y, sign), hn::Xor(n.z, sign)};
       const VF a = Dot(n, n);
       const auto unit = hn::And(hn::Lt(hn::Zero(d), a), hn::Lt(a, hn::Inf(d)));
