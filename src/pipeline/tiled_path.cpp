@@ -450,8 +450,8 @@ void TiledPath::bin_chunk(FrontEndChunk& ch, ChunkRecords& cr) const {
   const TileGrid grid{width, height, sample_lo_, sample_hi_, tiles_x_, std::countr_zero(unsigned(kTileSize))};
   const size_t n = cr.records.size();
   const BinRecord* records = cr.records.data();
-  const uint32_t* record_tile = cr.record_tile.data();
-  record_tiles(records, n, grid, cr.record_tile.data());
+  uint32_t* record_tile = cr.record_tile.data();
+  record_tiles(records, n, grid, record_tile);
   // (Through local pointers: stored through, the vectors' own would be
   // read again after every store.)
   uint32_t* start = ch.bin_start.data();
