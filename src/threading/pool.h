@@ -44,7 +44,9 @@ class ThreadPool {
   void ensure(int threads);
 
   // fn(k) for k in [0, n); n <= threads given to ensure(). `fn` is called
-  // through a plain pointer: nothing is allocated per call.
+  // through a plain pointer: nothing is allocated per call. The calls may
+  // run one after another on one thread (see above): fn(k) must not wait
+  // for another fn(j).
   template <class Fn>
   void run(int n, Fn&& fn) {
     using F = std::remove_reference_t<Fn>;
