@@ -136,6 +136,16 @@ SetupResult setup_geometry(const SnappedVertex s_in[3], const SetupParams& param
 
 namespace {
 
+// The caller's vertices in the oriented (clockwise) order: 1 and 2
+// exchanged where setup_geometry swapped them.
+struct Oriented {
+  const SnappedVertex* s[3];
+  const ClipVertex* v[3];
+  Oriented(const SnappedVertex s_in[3], const ClipVertex* const v_in[3], bool swapped)
+      : s{&s_in[0], swapped ? &s_in[2] : &s_in[1], swapped ? &s_in[1] : &s_in[2]},
+        v{v_in[0], swapped ? v_in[2] : v_in[1], swapped ? v_in[1] : v_in[2]} {}
+};
+
 // The snapped vertices' offsets from vertex 0, in pixels, and the inverse
 // determinant every plane divides by (in the oriented order).
 struct PlaneBasis {
@@ -182,22 +192,21 @@ void varying_planes(const SnappedVertex* const s[3], const ClipVertex* const v[3
 
 void setup_planes(const SnappedVertex s_in[3], const ClipVertex* const v_in[3], bool swapped,
                   const SetupParams& params, SetupTriangle& out) {
-  const SnappedVertex* s[3] = {&s_in[0], swapped ? &s_in[2] : &s_in[1], swapped ? &s_in[1] : &s_in[2]};
-  const ClipVertex* v[3] = {v_in[0], swapped ? v_in[2] : v_in[1], swapped ? v_in[1] : v_in[2]};
+  const Oriented o(s_in, v_in, swapped);
+  const SnappedVertex* const* s = o.s;
   const PlaneBasis b = plane_basis(s);
   const float d[3] = {s[0]->depth, s[1]->depth, s[2]->depth};
   out.depth = make_plane(d, b.dx1, b.dy1, b.dx2, b.dy2, b.inv_det);
   out.depth_offset = polygon_offset(out.depth, d, params.offset, params.reversed_z || params.ndc_reversed);
   const float r[3] = {s[0]->r, s[1]->r, s[2]->r};
   out.inv_w = make_plane(r, b.dx1, b.dy1, b.dx2, b.dy2, b.inv_det);
-  varying_planes(s, v, b, params, out);
+  varying_planes(s, o.v, b, params, out);
 }
 
 void setup_varying_planes(const SnappedVertex s_in[3], const ClipVertex* const v_in[3], bool swapped,
                           const SetupParams& params, SetupTriangle& out) {
-  const SnappedVertex* s[3] = {&s_in[0], swapped ? &s_in[2] : &s_in[1], swapped ? &s_in[1] : &s_in[2]};
-  const ClipVertex* v[3] = {v_in[0], swapped ? v_in[2] : v_in[1], swapped ? v_in[1] : v_in[2]};
-  varying_planes(s, v, plane_basis(s), params, out);
+  const Oriented o(s_in, v_in, swapped);
+  varying_planes(o.s, o.v, plane_basis(o.s), params, out);
 }
 
 SetupResult setup_triangle(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c,
