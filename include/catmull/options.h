@@ -23,7 +23,7 @@ enum class Rasterizer {
 // (tests/equivalence); the reference path stays as the plain, scalar
 // statement of the pipeline.
 enum class RenderPath {
-  kFast,       // tiled (64x64 bins), hierarchical, SIMD, threaded over tiles
+  kFast,       // tiled (128x128 bins), hierarchical, SIMD, threaded over tiles
   kReference,  // scalar, one sample at a time, rows dealt to threads in bands
 };
 

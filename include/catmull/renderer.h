@@ -42,7 +42,7 @@ struct RenderStats {
   // The fast path's savings (0 on the reference path). Hierarchical Z's
   // rejections from depth ranges alone, no sample tested (off with the
   // overdraw AOV, which counts samples at every depth): a triangle's part
-  // of a 64x64 tile, and an 8x8 block of a triangle's bounding box (one it
+  // of a 128x128 tile, and an 8x8 block of a triangle's bounding box (one it
   // covers when RenderOptions::count_hidden_fragments is set).
   uint64_t hiz_tiles_rejected = 0;
   uint64_t hiz_blocks_rejected = 0;

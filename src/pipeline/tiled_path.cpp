@@ -346,7 +346,9 @@ struct TiledPath::TileState {
     const FrontEndChunk* ch;
     const BinRecord* rec;
   };
-  static constexpr int kMaxDeferred = kTileSize * kTileSize;
+  static constexpr int kMaxDeferred = kMaxDeferredOwners;
+  // (head, next_block and live hold owner and block indices in int16_t.)
+  static_assert(kMaxDeferred <= 32768 && kBlocksPerTile <= 32768);
   Deferred deferred[kMaxDeferred];
   int deferred_n = 0;
   alignas(64) uint32_t owner[kTileSize * kTileSize];  // block-linear, as z

@@ -1,4 +1,4 @@
-// The fast path's raster stage: triangles binned into 64x64 tiles, tiles
+// The fast path's raster stage: triangles binned into 128x128 tiles, tiles
 // dealt to threads, and inside a tile each triangle walked 8x8 block by 8x8
 // block (whole-block accept and reject from the 64-bit edge functions, SIMD
 // coverage for the blocks an edge crosses, hierarchical Z per block and per
@@ -18,7 +18,17 @@
 
 namespace catmull::detail {
 
-inline constexpr int kTileSize = 64;
+// Tiles of 128 x 128 pixels, 256 blocks of 8 x 8. Against 64 x 64 (the
+// size llvmpipe bins into), a model's small triangles straddle a tile
+// border half as often, a tile's deferred owners share larger shading
+// lists, and an empty tile's clear is a quarter of the calls: 5-6% off the
+// engine's and the built-in scene's frames, 35% off the 50 layers'
+// (docs/PERFORMANCE.md, seventh session). 256 measured the same as 128,
+// with four times the per-thread tile state.
+inline constexpr int kTileSize = 128;
+// A tile's deferred owners at most: one a pixel (TiledPath's resolve
+// shades them all when the list is full).
+inline constexpr int kMaxDeferredOwners = kTileSize * kTileSize;
 
 // The tiles of tile row `ty` that triangle r reaches (edges_reach: no edge
 // negative over the whole tile, the tile clipped to the width x height

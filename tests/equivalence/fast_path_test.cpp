@@ -1,4 +1,4 @@
-// The fast path (RenderPath::kFast: 64x64 tiles binned in submission order,
+// The fast path (RenderPath::kFast: 128x128 tiles binned in submission order,
 // 8x8 blocks with trivial accept/reject, Highway SIMD kernels, hierarchical
 // Z, threads over tiles, parallel setup) promises the reference path's
 // buffers bit for bit: colour, z-buffer and every AOV, and the same
@@ -8,7 +8,7 @@
 // compares byte for byte (check_fast_path below).
 //
 // The cases aim at what a tiled, hierarchical, SIMD rasterizer gets wrong:
-// tile and block borders (sizes that are not multiples of 64 or 8, edges
+// tile and block borders (sizes that are not multiples of kTileSize or 8, edges
 // placed on tile and block boundaries), ties (vertices on pixel centres,
 // duplicate triangles, depth equal to the clear value), hierarchical Z
 // (50 layers front to back and back to front, every depth function, depth
@@ -35,6 +35,7 @@
 
 #include "catmull/catmull.h"
 #include "catmull/simd.h"
+#include "pipeline/tiled_path.h"
 #include "support/test_scenes.h"
 
 namespace catmull {
@@ -387,7 +388,7 @@ Mesh make_pixel_centre_grid(int width, int height, int step, uint32_t seed) {
 }
 
 // NDC mesh: axis-aligned rectangles (two triangles each) whose sides lie on
-// multiples of 8 and 64 pixels (block and tile borders, which are pixel
+// multiples of 8 and kTileSize pixels (block and tile borders, which are pixel
 // borders, not samples), or 1/256 pixel or half a pixel off them, or 1/512
 // off (a snapping tie, exact when the width is a power of two); random z.
 Mesh make_tile_edge_rects(int width, int height, int count, uint32_t seed) {
@@ -396,7 +397,7 @@ Mesh make_tile_edge_rects(int width, int height, int count, uint32_t seed) {
   mesh.name = "tile_edge_rects";
   const double offsets[] = {0.0, 0.0, 0.5, 1.0 / 256, -1.0 / 256, 1.0 / 512, -1.0 / 512, 3.0 / 512};
   auto coord = [&](int limit) {
-    const int unit = rng.coin() ? 64 : 8;
+    const int unit = rng.coin() ? detail::kTileSize : 8;
     const double base = double(unit) * double(int(rng.below(uint32_t(limit / unit + 3))) - 1);
     return base + offsets[rng.below(std::size(offsets))];
   };
@@ -417,11 +418,12 @@ Mesh make_tile_edge_rects(int width, int height, int count, uint32_t seed) {
       add_triangle(mesh, b, c, d, rng);
     }
   }
-  // A single 8x8 block and a single 64x64 tile, exactly.
+  // A single 8x8 block and a single tile, exactly.
   add_triangle(mesh, {ndc_x(8, width), ndc_y(8, height), 0.9f}, {ndc_x(16, width), ndc_y(8, height), 0.9f},
                {ndc_x(8, width), ndc_y(16, height), 0.9f}, rng);
-  add_triangle(mesh, {ndc_x(64, width), ndc_y(0, height), 0.8f}, {ndc_x(128, width), ndc_y(0, height), 0.8f},
-               {ndc_x(64, width), ndc_y(64, height), 0.8f}, rng);
+  constexpr int kT = detail::kTileSize;
+  add_triangle(mesh, {ndc_x(kT, width), ndc_y(0, height), 0.8f}, {ndc_x(2 * kT, width), ndc_y(0, height), 0.8f},
+               {ndc_x(kT, width), ndc_y(kT, height), 0.8f}, rng);
   return mesh;
 }
 
@@ -1658,8 +1660,9 @@ TEST(FastPathSizes, TinyAndOddImages) {
   struct Size {
     int w, h;
   };
-  for (const Size s : {Size{1, 1}, Size{7, 3}, Size{8, 8}, Size{9, 1}, Size{1, 130}, Size{64, 64}, Size{65, 63},
-                       Size{127, 9}}) {
+  constexpr int kT = detail::kTileSize;
+  for (const Size s : {Size{1, 1}, Size{7, 3}, Size{8, 8}, Size{9, 1}, Size{1, 2 * kT + 2}, Size{kT, kT},
+                       Size{kT + 1, kT - 1}, Size{2 * kT - 1, 9}}) {
     RenderOptions o = sized(s.w, s.h);
     const std::string label = "size " + std::to_string(s.w) + "x" + std::to_string(s.h);
     const Reference ref = check_fast_path(scene, test::soup_camera(), o, label);

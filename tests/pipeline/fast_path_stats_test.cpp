@@ -6,11 +6,13 @@
 // past a full list of owners); the image is the same either way.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
 #include "catmull/renderer.h"
 #include "catmull/texture.h"
+#include "pipeline/tiled_path.h"
 
 namespace catmull {
 namespace {
@@ -40,12 +42,17 @@ struct Rendered {
   TargetVector<uint8_t> color;
 };
 
+// render()'s image, and its tiles on the fast path.
+constexpr int kWidth = 200, kHeight = 150;
+constexpr uint32_t kTiles = uint32_t((kWidth + detail::kTileSize - 1) / detail::kTileSize) *
+                            uint32_t((kHeight + detail::kTileSize - 1) / detail::kTileSize);
+
 Rendered render(const Scene& scene, Shading shading, RenderPath path, uint32_t aovs = kAovNone,
                 bool count_hidden = true) {
   RenderOptions o;
   o.count_hidden_fragments = count_hidden;
-  o.width = 200;
-  o.height = 150;
+  o.width = kWidth;
+  o.height = kHeight;
   o.ndc = true;
   o.shading = shading;
   o.path = path;
@@ -61,9 +68,9 @@ Rendered render(const Scene& scene, Shading shading, RenderPath path, uint32_t a
 TEST(FastPathStats, HierarchicalZRejectsHiddenLayers) {
   const Scene front = layers(12, true), back = layers(12, false);
   const Rendered f = render(front, Shading::kUnlit, RenderPath::kFast);
-  // 11 hidden layers, 2 triangles each, over 4 x 3 tiles.
+  // 11 hidden layers, 2 triangles each, over kTiles tiles.
   EXPECT_GT(f.stats.hiz_tiles_rejected, 0u);
-  EXPECT_LE(f.stats.hiz_tiles_rejected, 11u * 2u * 12u);
+  EXPECT_LE(f.stats.hiz_tiles_rejected, 11u * 2u * kTiles);
   // Drawn back to front, every layer is in front of what is there.
   const Rendered b = render(back, Shading::kUnlit, RenderPath::kFast);
   EXPECT_EQ(b.stats.hiz_tiles_rejected, 0u);
@@ -96,12 +103,12 @@ TEST(FastPathStats, SetupOnDemandBuildsOnlyWhatPassesTheDepthTest) {
   const Scene front = layers(12, true), back = layers(12, false);
   // With the eye-depth AOV (which reads the triangle at every passing
   // sample, so shading is not deferred): front to back only the nearest
-  // layer's 2 triangles pass, in at most the 12 tiles each reaches; back
+  // layer's 2 triangles pass, in at most the kTiles tiles each reaches; back
   // to front every layer does.
   const Rendered f = render(front, Shading::kBlinn, RenderPath::kFast, kAovDepth);
   const Rendered b = render(back, Shading::kBlinn, RenderPath::kFast, kAovDepth);
   EXPECT_GT(f.stats.setups_on_demand, 0u);
-  EXPECT_LE(f.stats.setups_on_demand, 2u * 12u);
+  EXPECT_LE(f.stats.setups_on_demand, 2u * kTiles);
   EXPECT_GT(b.stats.setups_on_demand, 11u * f.stats.setups_on_demand / 2u);
   EXPECT_EQ(f.stats.shading_skipped + b.stats.shading_skipped, 0u);
   EXPECT_EQ(f.color, b.color);
@@ -174,7 +181,7 @@ TEST(FastPathStats, DeferredShadingOfTexturedSurfaces) {
   EXPECT_EQ(f.color, r.color);
   // Each pixel shaded once, by its last writer, in either order: the
   // 11 layers behind, and the nearest one under the quad, never.
-  constexpr uint64_t kPixels = 200 * 150;
+  constexpr uint64_t kPixels = uint64_t(kWidth) * kHeight;
   EXPECT_EQ(f.stats.shader_invocations, kPixels);
   EXPECT_EQ(b.stats.shader_invocations, kPixels);
   EXPECT_GT(f.stats.shading_skipped, 0u);
@@ -188,18 +195,41 @@ TEST(FastPathStats, DeferredShadingOfTexturedSurfaces) {
   EXPECT_EQ(render(back, Shading::kUnlit, RenderPath::kFast).color, render(back, Shading::kUnlit, RenderPath::kReference).color);
 }
 
-// More owners than a tile's deferred list holds (4096): three layers of
-// one-pixel quads drawn back to front, every triangle owning its pixel
-// until the next layer takes it, 12,288 owners a tile. The list is shaded
-// and emptied when it is full, in the middle of a layer: the image is the
-// reference path's all the same, and every pixel is shaded once a list.
-// DeferredShadingPastAFullOwnerList's shader invocations (explained there).
-uint64_t invocations_past_full_list(int w, int h) { return uint64_t(w * h + 2 * 6 * 64 * 64 + 3 * 128); }
+// More owners than a tile's deferred list holds (kMaxDeferredOwners, one a
+// pixel): three layers of one-pixel quads drawn back to front, every
+// triangle owning its pixel until the next layer takes it, three owners a
+// pixel. The list is shaded and emptied when it is full, at a layer's end
+// in a whole tile and in the middle of a layer in a narrower one: the
+// image is the reference path's all the same, and every pixel is shaded
+// once a list.
+// DeferredShadingPastAFullOwnerList's shader invocations: per tile of p
+// pixels, its 3p owners come pixel by pixel, layer after layer; the owner
+// that finds the list full has the listed owners' pixels shaded first (as
+// many as there are listed owners, at most p), and the tile's end shades
+// the rest.
+uint64_t invocations_past_full_list(int w, int h) {
+  uint64_t total = 0;
+  for (int ty = 0; ty < h; ty += detail::kTileSize) {
+    for (int tx = 0; tx < w; tx += detail::kTileSize) {
+      const uint64_t p = uint64_t(std::min(detail::kTileSize, w - tx)) * uint64_t(std::min(detail::kTileSize, h - ty));
+      uint64_t listed = 0;
+      for (uint64_t owner = 0; owner < 3 * p; ++owner) {
+        if (listed == uint64_t(detail::kMaxDeferredOwners)) {
+          total += std::min(listed, p);
+          listed = 0;
+        }
+        ++listed;
+      }
+      total += std::min(listed, p);
+    }
+  }
+  return total;
+}
 
 TEST(FastPathStats, DeferredShadingPastAFullOwnerList) {
   Scene scene;
   Mesh mesh;
-  constexpr int kW = 200, kH = 150;
+  constexpr int kW = kWidth, kH = kHeight;
   for (int layer = 0; layer < 3; ++layer) {
     const float z = 0.5f - 0.3f * float(layer);  // nearer each layer
     for (int j = 0; j < kH; ++j) {
@@ -216,6 +246,8 @@ TEST(FastPathStats, DeferredShadingPastAFullOwnerList) {
       }
     }
   }
+  // Some list fills up (else every pixel would be shaded once).
+  ASSERT_GT(invocations_past_full_list(kW, kH), uint64_t(kW * kH));
   // The same quads with a base-colour texture, as a scene of their own:
   // textured owners, resolved each time the owner list is full (the
   // textured list flushed inside the resolve, the owners set up on demand
@@ -242,12 +274,11 @@ TEST(FastPathStats, DeferredShadingPastAFullOwnerList) {
   EXPECT_EQ(f.stats.fragments_shaded, r.stats.fragments_shaded);
   EXPECT_EQ(f.stats.fragments_shaded, uint64_t(3 * kW * kH));
   // A pixel is shaded once by each list that ended while it was owned
-  // (more than once only where a full list was shaded): in the six whole
-  // tiles once a layer (a layer's 4096 owners fill the list, shaded when
-  // the next layer's first owner comes); in the three 64 x 22 tiles of the
-  // last row once, and 128 of their pixels twice (their 1408 pixels a
-  // layer fill the list 1280 owners into the third layer); in the 8-wide
-  // tiles once.
+  // (more than once only where a full list was shaded): in a whole tile
+  // once a layer (a layer's owners fill the list, shaded when the next
+  // layer's first owner comes); in a narrower one, once a list, the list
+  // full partway through a layer; in a tile of fewer than a third of the
+  // list's pixels once (invocations_past_full_list counts it all).
   EXPECT_EQ(f.stats.shader_invocations, invocations_past_full_list(kW, kH));
   EXPECT_EQ(f.stats.shader_invocations + f.stats.shading_skipped, r.stats.shader_invocations);
 }

@@ -61,7 +61,8 @@ void check(const BinRecord& r, const SampleBox& box, int width, int height, int&
 TEST(TouchedTileSpan, MatchesBruteForceOnRandomTriangles) {
   std::mt19937 rng(20261218);
   int touched = 0, checked = 0;
-  for (const auto& [width, height] : {std::pair{1920, 1080}, std::pair{1000, 777}, std::pair{64, 64}, std::pair{65, 130}}) {
+  for (const auto& [width, height] : {std::pair{1920, 1080}, std::pair{1000, 777}, std::pair{kTileSize, kTileSize},
+                                      std::pair{kTileSize + 1, 2 * kTileSize + 2}}) {
     // Vertices up to a third of the image past each side, in 1/256 pixel.
     std::uniform_int_distribution<int32_t> px(-width / 3 * kSubpixelScale, (width + width / 3) * kSubpixelScale);
     std::uniform_int_distribution<int32_t> py(-height / 3 * kSubpixelScale, (height + height / 3) * kSubpixelScale);
@@ -94,7 +95,9 @@ TEST(TouchedTileSpan, HorizontalAndVerticalEdges) {
     ASSERT_TRUE(make_record(xs, ys, w, h, r, box));
     check(r, box, w, h, touched);
   }
-  EXPECT_GT(touched, 4 * 50);
+  // Each triangle is half of its 800 x 600 rectangle: it touches at least
+  // half of the tiles inside that.
+  EXPECT_GT(touched, 4 * (800 / kTileSize) * (600 / kTileSize) / 2);
 }
 
 }  // namespace
