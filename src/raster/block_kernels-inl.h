@@ -105,32 +105,44 @@ HWY_INLINE void store_rows(D d, hn::Vec<D> x, uint64_t bits, hn::TFromD<D>* out,
 // on (n >= 8), so its values are the previous ones plus a * (n / 8) (exact:
 // every value of the block fits int32, see BlockEdge). 32-bit products
 // cost two micro-ops and ten cycles on some cores; adds cost one.
-HWY_INLINE uint64_t BlockCoverage(const BlockEdge* edges, int count) {
+// BlockCoverageRows: for kCount edges, with vectors of whole rows. A pixel
+// is inside iff no edge is negative there, iff the edges' OR is not (its
+// sign bit is theirs ORed): one compare a vector whatever the count.
+template <int kCount>
+HWY_INLINE uint64_t BlockCoverageRows(const BlockEdge* edges) {
   const hn::ScalableTag<int32_t> d;
   const size_t n = hn::Lanes(d);
+  const auto ii = hn::Load(d, kLanes.column);
+  const auto jj = hn::Load(d, kLanes.row);
+  const int32_t rows = int32_t(n / kBlockSize);  // rows a vector spans
+  hn::Vec<decltype(d)> e[kCount], step[kCount];
+  for (int k = 0; k < kCount; ++k) {
+    e[k] = hn::Add(hn::Add(hn::Mul(hn::Set(d, edges[k].a), jj), hn::Mul(hn::Set(d, edges[k].b), ii)),
+                   hn::Set(d, edges[k].c));
+    step[k] = hn::Set(d, edges[k].a * rows);
+  }
   const auto minus_one = hn::Set(d, -1);
+  uint64_t bits = 0;
+  for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
+    auto any = e[0];
+    for (int k = 1; k < kCount; ++k) any = hn::Or(any, e[k]);
+    bits |= mask_bits(d, hn::Gt(any, minus_one)) << v;
+    for (int k = 0; k < kCount; ++k) e[k] = hn::Add(e[k], step[k]);
+  }
+  return bits;
+}
+
+HWY_INLINE uint64_t BlockCoverage(const BlockEdge* edges, int count) {
+  const hn::ScalableTag<int32_t> d;
   if constexpr (hn::MaxLanes(d) >= size_t(kBlockSize)) {
-    const auto ii = hn::Load(d, kLanes.column);
-    const auto jj = hn::Load(d, kLanes.row);
-    const int32_t rows = int32_t(n / kBlockSize);  // rows a vector spans
-    hn::Vec<decltype(d)> e[3], step[3];
-    for (int k = 0; k < count; ++k) {
-      e[k] = hn::Add(hn::Add(hn::Mul(hn::Set(d, edges[k].a), jj), hn::Mul(hn::Set(d, edges[k].b), ii)),
-                     hn::Set(d, edges[k].c));
-      step[k] = hn::Set(d, edges[k].a * rows);
-    }
-    uint64_t bits = 0;
-    for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
-      auto inside = hn::Gt(e[0], minus_one);
-      e[0] = hn::Add(e[0], step[0]);
-      for (int k = 1; k < count; ++k) {
-        inside = hn::And(inside, hn::Gt(e[k], minus_one));
-        e[k] = hn::Add(e[k], step[k]);
-      }
-      bits |= mask_bits(d, inside) << v;
-    }
-    return bits;
+    // (One loop a count: the count's branches and the spills of a loop
+    // for any count were a fifth of the kernel's time.)
+    if (count == 1) return BlockCoverageRows<1>(edges);
+    if (count == 2) return BlockCoverageRows<2>(edges);
+    return BlockCoverageRows<3>(edges);
   } else {
+    const size_t n = hn::Lanes(d);
+    const auto minus_one = hn::Set(d, -1);
     uint64_t bits = 0;
     for (size_t v = 0; v < size_t(kBlockPixels); v += n) {
       const auto ii = hn::Load(d, kLanes.column + v);
