@@ -135,8 +135,8 @@ HWY_INLINE uint64_t BlockCoverageRows(const BlockEdge* edges) {
 HWY_INLINE uint64_t BlockCoverage(const BlockEdge* edges, int count) {
   const hn::ScalableTag<int32_t> d;
   if constexpr (hn::MaxLanes(d) >= size_t(kBlockSize)) {
-    // (One loop a count: the count's branches and the spills of a loop
-    // for any count were a fifth of the kernel's time.)
+    // (One loop a count: the loop for any count branched on the count in
+    // every vector and spilled its edges to the stack.)
     if (count == 1) return BlockCoverageRows<1>(edges);
     if (count == 2) return BlockCoverageRows<2>(edges);
     return BlockCoverageRows<3>(edges);
