@@ -159,6 +159,9 @@ const bool kHardwarePopcount = [] {
 // every sample's depth lies inside [lo, hi].
 struct DepthBounds {
   float lo, hi;
+  // Every sample's depth lies in [0, 1] before the clamp (so the clamp
+  // changes none: BlockDepth::clamp may be off).
+  bool in_unit = false;
 };
 [[gnu::always_inline]] inline DepthBounds depth_bounds(const BinRecord& t, int x0, int y0, int w, int h) {
   const Plane& pl = t.depth;
@@ -187,10 +190,11 @@ struct DepthBounds {
                      std::max(std::fabs(by), std::fabs(byh)) + std::fabs(t.depth_offset);
 #endif
   const double margin = mag * 0x1p-20 + 0x1p-126;
+  if (!std::isfinite(mag)) return {NAN, NAN};  // never rejects
+  const bool in_unit = lo - margin >= 0.0 && hi + margin <= 1.0;
   lo = std::clamp(lo - margin, 0.0, 1.0);
   hi = std::clamp(hi + margin, 0.0, 1.0);
-  if (!std::isfinite(mag)) return {NAN, NAN};  // never rejects
-  return {float(lo), float(hi)};
+  return {float(lo), float(hi), in_unit};
 }
 
 // The smallest of a tile's block minima and the largest of its maxima (no
@@ -1230,6 +1234,7 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
           args.fy = int32_t(sample_fixed(y0) - t.y[0]);
           args.func = func;
           args.write = kernel_writes;
+          args.clamp = !record_bounds.in_unit;
           float range[2];
           const uint64_t pass = kernels.depth(args, cover, zb, range);
           if (pass == 0) continue;

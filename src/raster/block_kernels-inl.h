@@ -218,7 +218,7 @@ HWY_INLINE uint64_t depth_test(const BlockDepth& a, uint64_t cover, float* z, fl
                       hn::Mul(dvdy, dy));
     zs = hn::Add(zs, offset);
     // std::clamp(z, 0, 1): z < 0 ? 0 : (1 < z ? 1 : z), NaN passing through.
-    zs = hn::IfThenElse(hn::Lt(zs, zero), zero, hn::IfThenElse(hn::Lt(one, zs), one, zs));
+    if (a.clamp) zs = hn::IfThenElse(hn::Lt(zs, zero), zero, hn::IfThenElse(hn::Lt(one, zs), one, zs));
     const auto stored = hn::Load(df, z + v);
     hn::Mask<decltype(df)> ok;
     if constexpr (kFunc == DepthFunc::kLess) ok = hn::Lt(zs, stored);

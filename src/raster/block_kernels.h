@@ -32,6 +32,11 @@ struct BlockDepth {
   int32_t fx, fy;
   DepthFunc func;
   bool write;  // store the depth of passing samples
+  // Clamp each sample's depth to [0, 1] (sample_depth's std::clamp). The
+  // caller may leave it out where no covered sample can fall outside
+  // (TiledPath: the record's depth bounds over its pixels of the tile lie
+  // in [0, 1]); the kernel's results are then the same.
+  bool clamp = true;
 };
 
 // Depth test of the samples in `cover` against z[0..63] (the block's stored
