@@ -19,12 +19,14 @@
 namespace catmull::detail {
 
 // Tiles of 128 x 128 pixels, 256 blocks of 8 x 8. Against 64 x 64 (the
-// size llvmpipe bins into), a model's small triangles straddle a tile
-// border half as often, a tile's deferred owners share larger shading
-// lists, and an empty tile's clear is a quarter of the calls: 5-6% off the
-// engine's and the built-in scene's frames, 35% off the 50 layers'
-// (docs/PERFORMANCE.md, seventh session). 256 measured the same as 128,
-// with four times the per-thread tile state.
+// size llvmpipe bins into) a small triangle straddles a tile border half
+// as often, and every per-tile cost (the walk over the chunks' bins, the
+// resolve, a hidden layer's whole-tile rejection) comes a quarter as
+// often: the engine's frame walks 9% fewer records and sets up 9% fewer
+// triangles on demand, and takes 0.94 of the time at 2 threads (the
+// built-in scene 0.95, the 50 layers 0.65; docs/PERFORMANCE.md, seventh
+// session). 256 measured the same as 128, with four times the per-thread
+// tile state.
 inline constexpr int kTileSize = 128;
 // A tile's deferred owners at most: one a pixel (TiledPath's resolve
 // shades them all when the list is full).
