@@ -58,6 +58,38 @@ RenderStats FrontEnd::stats() const {
   return s;
 }
 
+// FrontEnd::CornerSources of `mesh` under frame f: what corner_varyings
+// would store, as the arrays it reads.
+void FrontEnd::corner_sources(const FrontEndFrame& f, const Mesh& mesh, CornerSources& out) {
+  static_assert(sizeof(glm::vec2) == 2 * sizeof(float) && sizeof(glm::vec3) == 3 * sizeof(float) &&
+                sizeof(glm::vec4) == 4 * sizeof(float));
+  const RenderOptions& o = *f.options;
+  const uint32_t mask = f.params.varying_mask & ((1u << kNumVaryings) - 1);
+  out.direct = false;
+  if (o.shading == Shading::kFlat || o.shading == Shading::kGouraud) return;
+  if (mask & ((3u << kVarB1) | (1u << kVarEyeDepth))) return;
+  if ((mask & (7u << kVarNormal)) && mesh.normals.empty()) return;  // (face normals)
+  // Slots slot .. slot + count - 1 from `data` (stride floats a vertex),
+  // or the constant `value` where data is null.
+  auto set = [&](int slot, int count, const float* data, uint32_t stride, const float* value) {
+    for (int i = 0; i < count; ++i) {
+      const int k = slot + i;
+      out.constant[k] = data ? 0.0f : value[i];
+      out.base[k] = data ? data + i : &out.constant[k];
+      out.stride[k] = data ? stride : 0;
+    }
+  };
+  static constexpr float kZero[4] = {};
+  const glm::vec4 base = mesh.colors.empty() && mesh.material.base_color ? *mesh.material.base_color
+                                                                       : glm::vec4(0.75f, 0.75f, 0.75f, 1.0f);
+  set(kVarNormal, 3, mesh.normals.empty() ? nullptr : &mesh.normals.data()->x, 3, kZero);
+  set(kVarPosition, 3, mesh.positions.empty() ? nullptr : &mesh.positions.data()->x, 3, kZero);
+  set(kVarColor, 4, mesh.colors.empty() ? nullptr : &mesh.colors.data()->x, 4, &base.x);  // (corner_base)
+  set(kVarUv, 2, mesh.uvs.empty() ? nullptr : &mesh.uvs.data()->x, 2, kZero);
+  set(kVarTangent, 4, mesh.tangents.empty() ? nullptr : &mesh.tangents.data()->x, 4, kZero);
+  out.direct = true;
+}
+
 void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadPool& pool, ChunkHook hook) {
   frame_ = f;
   const Scene& scene = *f.scene;
@@ -66,6 +98,7 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
   triangle_base_.resize(scene.meshes.size() + 1);
   mesh_params_.resize(scene.meshes.size());
   own_vertex_stage_.resize(scene.meshes.size());
+  sources_.resize(scene.meshes.size());
   uint64_t nv = 0, nt = 0;
   for (size_t m = 0; m < scene.meshes.size(); ++m) {
     const Mesh& mesh = scene.meshes[m];
@@ -83,6 +116,7 @@ void FrontEnd::run(const FrontEndFrame& f, int threads, int chunk_count, ThreadP
     if (o.cull_single_sided && o.cull == CullMode::kNone && mesh.material.pbr && !mesh.material.double_sided)
       sp.cull = CullMode::kBack;
     sp.offset = mesh.polygon_offset;
+    corner_sources(f, mesh, sources_[m]);
   }
   vertex_base_.back() = nv;
   triangle_base_.back() = nt;
@@ -274,6 +308,18 @@ void FrontEnd::setup_on_demand(const BinRecord& r, SetupTriangle& out) const {
   out.inv_w = r.inv_w;
   // The caller's order (before the swap), as setup_planes takes it.
   const int o1 = swapped ? 2 : 1, o2 = swapped ? 1 : 2;
+  if (const CornerSources& cs = sources_[m]; cs.direct) {
+    // The varyings straight from the mesh: the oriented corners' vertices
+    // (the caller's 0, o1, o2) and 1/w.
+    const uint32_t vertex[3] = {idx[0], idx[o1], idx[o2]};
+    const float rw[3] = {vertices_.r[base + vertex[0]], vertices_.r[base + vertex[1]], vertices_.r[base + vertex[2]]};
+    varying_planes_of([&](int i, int k) { return cs.base[k][size_t(cs.stride[k]) * vertex[i]]; }, rw,
+                      plane_basis(r.x[0], r.y[0], r.x[1], r.y[1], r.x[2], r.y[2]), sp, out);
+    out.id = r.id;
+    out.mesh = r.mesh;
+    out.flat_color = glm::vec4(0.0f);
+    return;
+  }
   SnappedVertex s[3];
   s[0] = SnappedVertex{r.x[0], r.y[0], vertices_.r[base + idx[0]], 0.0f, true};
   s[1] = SnappedVertex{r.x[o1], r.y[o1], vertices_.r[slot1], 0.0f, true};

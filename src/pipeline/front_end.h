@@ -146,6 +146,9 @@ class FrontEnd {
   void corner_varyings(const FrontEndFrame& frame, size_t m, uint64_t t, bool inside, ClipVertex cv[3],
                        glm::vec4& flat_color) const;
 
+  struct CornerSources;
+  static void corner_sources(const FrontEndFrame& frame, const Mesh& mesh, CornerSources& out);
+
   FrontEndFrame frame_;  // run()'s, for setup_on_demand
 
   // Per vertex of the flattened scene, reused across frames: the vertex
@@ -162,6 +165,19 @@ class FrontEnd {
   std::vector<uint64_t> vertex_base_;
   std::vector<uint64_t> triangle_base_;
   std::vector<SetupParams> mesh_params_;
+  // Per mesh, for setup_on_demand (run() fills it): where each varying
+  // slot the frame needs comes from when every one is a vertex attribute
+  // read as it is, or a constant (positions, normals, colours, uvs,
+  // tangents): slot k's value at vertex i is base[k][stride[k] * i], read
+  // straight from the mesh. Not `direct` (face normals, Gouraud or flat
+  // colours, barycentrics, eye depth): corner_varyings builds them.
+  struct CornerSources {
+    bool direct = false;
+    const float* base[kNumVaryings] = {};
+    uint32_t stride[kNumVaryings] = {};
+    float constant[kNumVaryings] = {};  // the stride-0 sources' values
+  };
+  std::vector<CornerSources> sources_;
   std::vector<FrontEndChunk> chunks_;
   std::vector<ChunkRecords> thread_records_;  // one per thread of run()
   std::atomic<int> next_chunk_{0};  // the next chunk a thread of run() takes

@@ -23,18 +23,6 @@ inline int32_t round_to_int(float v) {
 #endif
 }
 
-// Plane through values a[0..2] at the snapped vertices, in double, rounded
-// once to float.
-Plane make_plane(const float a[3], double dx1, double dy1, double dx2, double dy2, double inv_det) {
-  const double d1 = double(a[1]) - a[0];
-  const double d2 = double(a[2]) - a[0];
-  Plane p;
-  p.v0 = a[0];
-  p.dvdx = float((d1 * dy2 - d2 * dy1) * inv_det);
-  p.dvdy = float((d2 * dx1 - d1 * dx2) * inv_det);
-  return p;
-}
-
 }  // namespace
 
 float polygon_offset(const Plane& depth, const float d[3], PolygonOffset offset, bool reversed) {
@@ -146,67 +134,27 @@ struct Oriented {
         v{v_in[0], swapped ? v_in[2] : v_in[1], swapped ? v_in[1] : v_in[2]} {}
 };
 
-// The snapped vertices' offsets from vertex 0, in pixels, and the inverse
-// determinant every plane divides by (in the oriented order).
-struct PlaneBasis {
-  double dx1, dy1, dx2, dy2, inv_det;
-};
-
-PlaneBasis plane_basis(const SnappedVertex* const s[3]) {
-  const double sc = 1.0 / kSubpixelScale;
-  PlaneBasis b;
-  b.dx1 = (s[1]->x - s[0]->x) * sc, b.dy1 = (s[1]->y - s[0]->y) * sc;
-  b.dx2 = (s[2]->x - s[0]->x) * sc, b.dy2 = (s[2]->y - s[0]->y) * sc;
-  b.inv_det = 1.0 / (b.dx1 * b.dy2 - b.dx2 * b.dy1);
-  return b;
-}
-
-// setup_planes' varyings, in the oriented order.
-void varying_planes(const SnappedVertex* const s[3], const ClipVertex* const v[3], const PlaneBasis& b,
-                    const SetupParams& params, SetupTriangle& out) {
-  const bool perspective = params.interpolation == Interpolation::kPerspective;
-  uint32_t varyings = params.varying_mask & ((1u << kNumVaryings) - 1);
-  // Slots first .. first + count - 1, all needed and equal at the three
-  // corners: planes (c, 0, 0), read as they are (constant_color,
-  // constant_normal), and taken out of the interpolated ones.
-  auto constant = [&](int first, int count) {
-    const uint32_t slots = ((1u << count) - 1) << first;
-    if ((varyings & slots) != slots) return false;
-    for (int k = first; k < first + count; ++k)
-      if (!(v[0]->var[k] == v[1]->var[k] && v[0]->var[k] == v[2]->var[k])) return false;
-    for (int k = first; k < first + count; ++k) out.var[k] = Plane{v[0]->var[k], 0.0f, 0.0f};
-    varyings &= ~slots;
-    return true;
-  };
-  out.constant_color = constant(kVarColor, 4);
-  out.constant_normal = constant(kVarNormal, 3);
-  for (uint32_t mask = varyings; mask; mask &= mask - 1) {
-    const int k = __builtin_ctz(mask);
-    float q[3];
-    for (int i = 0; i < 3; ++i) q[i] = perspective ? v[i]->var[k] * s[i]->r : v[i]->var[k];
-    out.var[k] = make_plane(q, b.dx1, b.dy1, b.dx2, b.dy2, b.inv_det);
-  }
-}
-
 }  // namespace
 
 void setup_planes(const SnappedVertex s_in[3], const ClipVertex* const v_in[3], bool swapped,
                   const SetupParams& params, SetupTriangle& out) {
   const Oriented o(s_in, v_in, swapped);
   const SnappedVertex* const* s = o.s;
-  const PlaneBasis b = plane_basis(s);
+  const PlaneBasis b = plane_basis(s[0]->x, s[0]->y, s[1]->x, s[1]->y, s[2]->x, s[2]->y);
   const float d[3] = {s[0]->depth, s[1]->depth, s[2]->depth};
   out.depth = make_plane(d, b.dx1, b.dy1, b.dx2, b.dy2, b.inv_det);
   out.depth_offset = polygon_offset(out.depth, d, params.offset, params.reversed_z || params.ndc_reversed);
   const float r[3] = {s[0]->r, s[1]->r, s[2]->r};
   out.inv_w = make_plane(r, b.dx1, b.dy1, b.dx2, b.dy2, b.inv_det);
-  varying_planes(s, o.v, b, params, out);
+  varying_planes(o.v, r, b, params, out);
 }
 
 void setup_varying_planes(const SnappedVertex s_in[3], const ClipVertex* const v_in[3], bool swapped,
                           const SetupParams& params, SetupTriangle& out) {
   const Oriented o(s_in, v_in, swapped);
-  varying_planes(o.s, o.v, plane_basis(o.s), params, out);
+  const SnappedVertex* const* s = o.s;
+  const float r[3] = {s[0]->r, s[1]->r, s[2]->r};
+  varying_planes(o.v, r, plane_basis(s[0]->x, s[0]->y, s[1]->x, s[1]->y, s[2]->x, s[2]->y), params, out);
 }
 
 SetupResult setup_triangle(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c,

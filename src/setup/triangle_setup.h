@@ -147,6 +147,70 @@ void setup_planes(const SnappedVertex s[3], const ClipVertex* const v[3], bool s
 void setup_varying_planes(const SnappedVertex s[3], const ClipVertex* const v[3], bool swapped,
                           const SetupParams& params, SetupTriangle& out);
 
+// Plane through values a[0..2] at the snapped vertices, in double, rounded
+// once to float.
+inline Plane make_plane(const float a[3], double dx1, double dy1, double dx2, double dy2, double inv_det) {
+  const double d1 = double(a[1]) - a[0];
+  const double d2 = double(a[2]) - a[0];
+  Plane p;
+  p.v0 = a[0];
+  p.dvdx = float((d1 * dy2 - d2 * dy1) * inv_det);
+  p.dvdy = float((d2 * dx1 - d1 * dx2) * inv_det);
+  return p;
+}
+
+// The snapped vertices' offsets from vertex 0, in pixels, and the inverse
+// determinant every plane divides by (in the oriented order).
+struct PlaneBasis {
+  double dx1, dy1, dx2, dy2, inv_det;
+};
+
+inline PlaneBasis plane_basis(int32_t x0, int32_t y0, int32_t x1, int32_t y1, int32_t x2, int32_t y2) {
+  const double sc = 1.0 / kSubpixelScale;
+  PlaneBasis b;
+  b.dx1 = (x1 - x0) * sc, b.dy1 = (y1 - y0) * sc;
+  b.dx2 = (x2 - x0) * sc, b.dy2 = (y2 - y0) * sc;
+  b.inv_det = 1.0 / (b.dx1 * b.dy2 - b.dx2 * b.dy1);
+  return b;
+}
+
+// setup_planes' varyings (those of params.varying_mask), in the oriented
+// order: corner(i, k) is slot k's value at oriented corner i, r[i] that
+// corner's 1/w. One body for every source of the corner values (the
+// ClipVertex ones of setup_planes, the mesh's arrays of setup on
+// demand), so that all give the same bits.
+template <class Corner>
+inline void varying_planes_of(const Corner& corner, const float r[3], const PlaneBasis& b, const SetupParams& params,
+                              SetupTriangle& out) {
+  const bool perspective = params.interpolation == Interpolation::kPerspective;
+  uint32_t varyings = params.varying_mask & ((1u << kNumVaryings) - 1);
+  // Slots first .. first + count - 1, all needed and equal at the three
+  // corners: planes (c, 0, 0), read as they are (constant_color,
+  // constant_normal), and taken out of the interpolated ones.
+  auto constant = [&](int first, int count) {
+    const uint32_t slots = ((1u << count) - 1) << first;
+    if ((varyings & slots) != slots) return false;
+    for (int k = first; k < first + count; ++k)
+      if (!(corner(0, k) == corner(1, k) && corner(0, k) == corner(2, k))) return false;
+    for (int k = first; k < first + count; ++k) out.var[k] = Plane{corner(0, k), 0.0f, 0.0f};
+    varyings &= ~slots;
+    return true;
+  };
+  out.constant_color = constant(kVarColor, 4);
+  out.constant_normal = constant(kVarNormal, 3);
+  for (uint32_t mask = varyings; mask; mask &= mask - 1) {
+    const int k = __builtin_ctz(mask);
+    float q[3];
+    for (int i = 0; i < 3; ++i) q[i] = perspective ? corner(i, k) * r[i] : corner(i, k);
+    out.var[k] = make_plane(q, b.dx1, b.dy1, b.dx2, b.dy2, b.inv_det);
+  }
+}
+
+inline void varying_planes(const ClipVertex* const v[3], const float r[3], const PlaneBasis& b,
+                           const SetupParams& params, SetupTriangle& out) {
+  varying_planes_of([&](int i, int k) { return v[i]->var[k]; }, r, b, params, out);
+}
+
 // Sets up triangle (a, b, c) into `out`. kDegenerate: zero area after
 // snapping; kEmpty: covers no sample of the image's bounding box (or, in
 // single-sample rendering with a box of at most 2x2 pixels, none of them).

@@ -1408,11 +1408,16 @@ TEST(FastPathTextures, PbrMaterialWithEveryTexture) {
   m.normal_texture.sampler.filter = TextureFilter::kBilinear;
   m.emissive_texture.sampler.filter = TextureFilter::kNearest;
   scene.meshes.push_back(std::move(floor));
-  RenderOptions o = sized(210, 150);
-  o.shading = Shading::kPbr;
-  const Reference ref = check_fast_path(scene, floor_camera(), o, "pbr textures");
-  ASSERT_TRUE(ref.ok);
-  EXPECT_GT(distinct_colors(ref.fb), size_t(500));
+  // Without the barycentric AOV too: setup on demand then reads every
+  // varying, tangents included, straight from the mesh (CornerSources).
+  for (uint32_t aovs : {uint32_t(kAovAll), uint32_t(kAovNone)}) {
+    RenderOptions o = sized(210, 150, aovs);
+    o.shading = Shading::kPbr;
+    const std::string label = aovs ? "pbr textures, all aovs" : "pbr textures, no aovs";
+    const Reference ref = check_fast_path(scene, floor_camera(), o, label);
+    ASSERT_TRUE(ref.ok);
+    EXPECT_GT(distinct_colors(ref.fb), size_t(500)) << label;
+  }
 }
 
 // alphaMode MASK: texels below the cutoff are discarded before the depth
