@@ -126,6 +126,7 @@ void VertexStageT(const VertexJob& job, DF df) {
     bool negate;
     int kind;  // 0: t = 0, 1: t = 1, 2: t' = tq
     float tq;
+    float tq_hi;  // just above t (the outside test, below)
   };
   QuickPlane quick[6];
   bool quick_ok = true, quick_w = false;
@@ -141,6 +142,7 @@ void VertexStageT(const VertexJob& job, DF df) {
     q.negate = pl[comp] < 0.0f;
     q.kind = pl.w == 0.0f ? 0 : pl.w == 1.0f ? 1 : 2;
     q.tq = float(double(pl.w) * (1.0 - 0x1p-20));
+    q.tq_hi = float(double(pl.w) * (1.0 + 0x1p-20));
     quick_w |= q.kind == 2;
   }
 
@@ -238,7 +240,42 @@ void VertexStageT(const VertexJob& job, DF df) {
       }
       all_inside = hn::AllTrue(df, inside);
     }
-    auto oci = all_inside ? izero : outcodes<kSplit>(df, c0, c1, c2, c3, terms, planes.count);
+    // Where some vertex is not inside: each plane's bit from float bounds
+    // where every lane is decided, else the double outcodes. t = 0 and t =
+    // 1 decide exactly (the sign of a rounded sum is the exact one's); for
+    // other t, fl(tq w) and fl(tq_hi w) lie on either side of t w for a
+    // normal w of either sign (tq < t < tq_hi by 2^-20 relative, more than
+    // a rounding), so s c + t w lies strictly between s c + the smaller and
+    // s c + the larger: the bit is 0 where fl(s c + smaller) >= 0, 1 where
+    // fl(s c + larger) < 0 (w = 0: both are s c itself, exact).
+    bool decided = false;
+    auto quick_codes = izero;
+    if (quick_ok && !all_inside) {
+      const auto fzero = hn::Zero(df);
+      const auto aw = hn::Abs(c3);
+      auto known = quick_w ? hn::Or(hn::And(hn::Ge(aw, hn::Set(df, 0x1p-100f)), hn::Le(aw, hn::Set(df, 0x1p100f))),
+                                    hn::Eq(c3, fzero))
+                           : hn::Eq(c3, c3);
+      for (int k = 0; k < planes.count; ++k) {
+        const QuickPlane& q = quick[k];
+        const auto c = q.comp == 0 ? c0 : q.comp == 1 ? c1 : c2;
+        const auto sc = q.negate ? hn::Neg(c) : c;
+        hn::Mask<decltype(df)> in_k, out_k;
+        if (q.kind == 2) {
+          const auto a = hn::Mul(hn::Set(df, q.tq), c3), b = hn::Mul(hn::Set(df, q.tq_hi), c3);
+          in_k = hn::Not(hn::Lt(hn::Add(sc, hn::Min(a, b)), fzero));
+          out_k = hn::Lt(hn::Add(sc, hn::Max(a, b)), fzero);
+        } else {
+          const auto d = q.kind == 0 ? sc : hn::Add(sc, c3);
+          in_k = hn::Not(hn::Lt(d, fzero));
+          out_k = hn::Lt(d, fzero);
+        }
+        known = hn::And(known, hn::Or(in_k, out_k));
+        quick_codes = hn::Or(quick_codes, hn::IfThenElseZero(hn::RebindMask(di, out_k), hn::Set(di, int32_t(1u << k))));
+      }
+      decided = hn::AllTrue(df, known);
+    }
+    auto oci = all_inside ? izero : decided ? quick_codes : outcodes<kSplit>(df, c0, c1, c2, c3, terms, planes.count);
     oci = hn::Or(oci, hn::IfThenZeroElse(hn::Or(ok_i, hn::Ne(oci, izero)), hn::Set(di, kOutcodeUnsnapped)));
     oci = hn::IfThenElse(hn::RebindMask(di, fin), oci, hn::Set(di, kOutcodeNonFinite));
     const auto oc8 = hn::DemoteTo(d8, oci);

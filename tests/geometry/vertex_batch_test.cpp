@@ -166,6 +166,55 @@ TEST(VertexStageSimd, QuickInsideTestNeverHidesAnOutsidePoint) {
   }
 }
 
+// The float outcodes of vectors with a vertex outside (each plane's bit
+// where every lane is decided from bounds on t w): vertices within a few
+// ulps of each guard-band plane, in front of the eye and behind it (w < 0),
+// each in a vector of vertices far outside, get the scalar stage's bits.
+TEST(VertexStageSimd, QuickOutsideTestKeepsEveryBit) {
+  const int width = 640, height = 480;
+  for (const bool reversed : {false, true}) {
+    const ClipPlanes planes = make_clip_planes(width, height, reversed, true);
+    const float kx = planes.plane[2].w, ky = planes.plane[4].w;
+    SetupParams params;
+    params.width = width;
+    params.height = height;
+    params.reversed_z = reversed;
+    int outside = 0, inside = 0;
+    for (const float w : {1.0f, 3.7f, -1.0f, -3.7f}) {
+      glm::mat4 m(1.0f);
+      m[3][3] = w;  // clip = (x, y, z, w)
+      std::vector<glm::vec3> probes;
+      for (const float k : {kx, ky}) {
+        float v = float(double(k) * double(std::fabs(w)));
+        for (int i = 0; i < 3; ++i) v = std::nextafter(v, 0.0f);
+        for (int i = 0; i < 7; ++i, v = std::nextafter(v, 2.0f * v)) {
+          for (const float s : {1.0f, -1.0f}) {
+            const float c = s * v;
+            probes.push_back(k == kx ? glm::vec3(c, 0.0f, 0.5f * w) : glm::vec3(0.0f, c, 0.5f * w));
+          }
+        }
+      }
+      for (const glm::vec3& probe : probes) {
+        for (const int at : {0, 5, 17}) {
+          std::vector<glm::vec3> p(32, glm::vec3(1e3f, -1e3f, 0.5f * w));
+          p[size_t(at)] = probe;
+          const Result want = run(false, p, p.size(), m, planes, params);
+          (want.outcode[size_t(at)] ? outside : inside) += 1;
+          for (const std::string& target : simd_targets()) {
+            ASSERT_TRUE(set_simd_target(target));
+            const Result got = run(true, p, p.size(), m, planes, params);
+            for (size_t i = 0; i < p.size(); ++i)
+              ASSERT_EQ(want.outcode[i], got.outcode[i]) << target << " w " << w << " at " << at << " vertex " << i;
+          }
+          ASSERT_TRUE(set_simd_target(""));
+        }
+      }
+    }
+    EXPECT_GT(outside, 0);
+    EXPECT_GT(inside, 0);
+  }
+}
+
 // A vertex inside every plane that does not snap: clip (0, 0, 0, 0), which
 // is on every plane (no distance below 0) and divides 0 by 0. Only a
 // degenerate matrix gets there; both stages mark it kOutcodeUnsnapped.
