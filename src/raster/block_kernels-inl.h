@@ -289,12 +289,23 @@ inline int BlockExpandRows(const uint32_t* src, uint64_t mask, uint32_t* out, si
   // 12's extract of the upper half warns of an uninitialised variable
   // inside its own header where this is inlined.)
   int n = 0;
-  for (int v = 0; v < kBlockPixels; v += kBlockSize) {
-    const __mmask8 bits = __mmask8(mask >> v);
+  auto row = [&](int r) {
+    const __mmask8 bits = __mmask8(mask >> (r * kBlockSize));
     const __m256i x = _mm256_maskz_expandloadu_epi32(bits, src + n);
     n += __builtin_popcount(unsigned(bits));
-    _mm256_mask_storeu_epi32(out + size_t(v / kBlockSize) * stride, bits, x);
+    _mm256_mask_storeu_epi32(out + size_t(r) * stride, bits, x);
+  };
+  if (__builtin_popcountll(mask) > kBlockPixels / 2) {
+    for (int r = 0; r < kBlockSize; ++r) row(r);
+    return n;
   }
+  // A sparse block (most of a small triangle's): its rows with a pixel
+  // only, one bit each in `rows` (bit r: row r has one).
+  uint64_t any = mask | (mask >> 4);
+  any |= any >> 2;
+  any |= any >> 1;
+  for (uint32_t rows = uint32_t(_pext_u64(any, 0x0101010101010101ull)); rows; rows &= rows - 1)
+    row(__builtin_ctz(rows));
   return n;
 #else
   int n = 0;
