@@ -831,13 +831,24 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
         ts.head[whole] = int16_t(b);
         continue;
       }
+      // Two owners at a time, the first and the last pixel's: each match
+      // waits on the one before it (its owner is a pixel left by it), and
+      // most mixed blocks have two or three owners. (An owner's parts stay
+      // in block order: each block gives it at most one.)
       const uint32_t* owners = ts.owner + size_t(b) * kBlockPixels;
-      for (uint64_t rest = ts.owned[b]; rest;) {
-        const uint32_t id = owners[std::countr_zero(rest)];
-        const uint64_t mask = kernels.match(owners, id) & rest;
+      auto add_part = [&](uint32_t id, uint64_t mask) {
         ts.parts[parts] = TileState::Part{mask, b, ts.part_head[id]};
         ts.part_head[id] = parts++;
-        rest &= ~mask;
+      };
+      for (uint64_t rest = ts.owned[b]; rest;) {
+        const uint32_t first = owners[std::countr_zero(rest)], last = owners[kBlockPixels - 1 - std::countl_zero(rest)];
+        const uint64_t first_mask = kernels.match(owners, first) & rest;
+        add_part(first, first_mask);
+        rest &= ~first_mask;
+        if (last == first) continue;
+        const uint64_t last_mask = kernels.match(owners, last) & rest;
+        add_part(last, last_mask);
+        rest &= ~last_mask;
       }
     }
     // Under the headlight Blinn-Phong, one list for all owners
