@@ -832,9 +832,10 @@ void TiledPath::raster_tile_with<HWY_NAMESPACE::TileKernels>(const FrameContext&
         continue;
       }
       // Two owners at a time, the first and the last pixel's: each match
-      // waits on the one before it (its owner is a pixel left by it), and
-      // most mixed blocks have two or three owners. (An owner's parts stay
-      // in block order: each block gives it at most one.)
+      // waited on the one before it (its owner is a pixel left by it), and
+      // a mixed block has a few owners (the built-in scene's: 2 in 42%, 3
+      // in 15%, 5 or more in 35%). (An owner's parts stay in block order:
+      // each block gives it at most one.)
       const uint32_t* owners = ts.owner + size_t(b) * kBlockPixels;
       auto add_part = [&](uint32_t id, uint64_t mask) {
         ts.parts[parts] = TileState::Part{mask, b, ts.part_head[id]};
