@@ -285,9 +285,9 @@ inline void BlockReciprocal(float pv0, float pdvdx, float pdvdy, int32_t pfx, in
 inline int BlockExpandRows(const uint32_t* src, uint64_t mask, uint32_t* out, size_t stride) {
 #if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
   // A row a 256-bit expand load and masked store (a mask of 0 loads and
-  // stores nothing), every row of a dense block. (Not a 512-bit load split in halves: GCC
-  // 12's extract of the upper half warns of an uninitialised variable
-  // inside its own header where this is inlined.)
+  // stores nothing), every row of a dense block. (Not a 512-bit load
+  // split in halves: GCC 12's extract of the upper half warns of an
+  // uninitialised variable inside its own header where this is inlined.)
   int n = 0;
   auto row = [&](int r) {
     const __mmask8 bits = __mmask8(mask >> (r * kBlockSize));

@@ -140,7 +140,7 @@ void setup_planes(const SnappedVertex s_in[3], const ClipVertex* const v_in[3], 
                   const SetupParams& params, SetupTriangle& out) {
   const Oriented o(s_in, v_in, swapped);
   const SnappedVertex* const* s = o.s;
-  const PlaneBasis b = plane_basis(s[0]->x, s[0]->y, s[1]->x, s[1]->y, s[2]->x, s[2]->y);
+  const PlaneBasis b = plane_basis(s);
   const float d[3] = {s[0]->depth, s[1]->depth, s[2]->depth};
   out.depth = make_plane(d, b.dx1, b.dy1, b.dx2, b.dy2, b.inv_det);
   out.depth_offset = polygon_offset(out.depth, d, params.offset, params.reversed_z || params.ndc_reversed);
@@ -154,7 +154,7 @@ void setup_varying_planes(const SnappedVertex s_in[3], const ClipVertex* const v
   const Oriented o(s_in, v_in, swapped);
   const SnappedVertex* const* s = o.s;
   const float r[3] = {s[0]->r, s[1]->r, s[2]->r};
-  varying_planes(o.v, r, plane_basis(s[0]->x, s[0]->y, s[1]->x, s[1]->y, s[2]->x, s[2]->y), params, out);
+  varying_planes(o.v, r, plane_basis(s), params, out);
 }
 
 SetupResult setup_triangle(const ClipVertex& a, const ClipVertex& b, const ClipVertex& c,

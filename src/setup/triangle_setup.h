@@ -174,6 +174,10 @@ inline PlaneBasis plane_basis(int32_t x0, int32_t y0, int32_t x1, int32_t y1, in
   return b;
 }
 
+inline PlaneBasis plane_basis(const SnappedVertex* const s[3]) {
+  return plane_basis(s[0]->x, s[0]->y, s[1]->x, s[1]->y, s[2]->x, s[2]->y);
+}
+
 // setup_planes' varyings (those of params.varying_mask), in the oriented
 // order: corner(i, k) is slot k's value at oriented corner i, r[i] that
 // corner's 1/w. One body for every source of the corner values (the

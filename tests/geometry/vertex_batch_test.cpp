@@ -63,6 +63,15 @@ Result run(bool simd, const std::vector<glm::vec3>& p, size_t n, const glm::mat4
   return r;
 }
 
+// The setup parameters of a width x height image (standard or reversed depth).
+SetupParams params_of(int width, int height, bool reversed = false) {
+  SetupParams params;
+  params.width = width;
+  params.height = height;
+  params.reversed_z = reversed;
+  return params;
+}
+
 TEST(VertexStageSimd, EqualsScalarOnEveryTarget) {
   const std::vector<glm::vec3> p = test_positions();
   int inside = 0, outside = 0, nonfinite = 0;
@@ -77,10 +86,7 @@ TEST(VertexStageSimd, EqualsScalarOnEveryTarget) {
         const ClipPlanes planes = make_clip_planes(width, height, reversed, far);
         for (const bool ndc_reversed : {false, true}) {
           if (reversed && ndc_reversed) continue;
-          SetupParams params;
-          params.width = width;
-          params.height = height;
-          params.reversed_z = reversed;
+          SetupParams params = params_of(width, height, reversed);
           params.ndc_reversed = ndc_reversed;
           for (const size_t n : {p.size(), size_t(1), size_t(7), size_t(13)}) {
             const Result want = run(false, p, n, m, planes, params);
@@ -129,10 +135,7 @@ TEST(VertexStageSimd, QuickInsideTestNeverHidesAnOutsidePoint) {
   for (const bool reversed : {false, true}) {
     const ClipPlanes planes = make_clip_planes(width, height, reversed, true);
     const float kx = planes.plane[2].w, ky = planes.plane[4].w;
-    SetupParams params;
-    params.width = width;
-    params.height = height;
-    params.reversed_z = reversed;
+    const SetupParams params = params_of(width, height, reversed);
     for (const float w : {1.0f, 3.7f}) {
       glm::mat4 m(1.0f);
       m[3][3] = w;  // clip = (x, y, z, w)
@@ -175,10 +178,7 @@ TEST(VertexStageSimd, QuickOutsideTestKeepsEveryBit) {
   for (const bool reversed : {false, true}) {
     const ClipPlanes planes = make_clip_planes(width, height, reversed, true);
     const float kx = planes.plane[2].w, ky = planes.plane[4].w;
-    SetupParams params;
-    params.width = width;
-    params.height = height;
-    params.reversed_z = reversed;
+    const SetupParams params = params_of(width, height, reversed);
     int outside = 0, inside = 0;
     for (const float w : {1.0f, 3.7f, -1.0f, -3.7f}) {
       glm::mat4 m(1.0f);
@@ -221,9 +221,7 @@ TEST(VertexStageSimd, QuickOutsideTestKeepsEveryBit) {
 TEST(VertexStageSimd, UnsnappedVerticesAreMarked) {
   const int width = 64, height = 48;
   const ClipPlanes planes = make_clip_planes(width, height, false, true);
-  SetupParams params;
-  params.width = width;
-  params.height = height;
+  const SetupParams params = params_of(width, height);
   const std::vector<glm::vec3> p(11, glm::vec3(0.5f, -0.25f, 2.0f));
   const glm::mat4 zero(0.0f);
   const Result want = run(false, p, p.size(), zero, planes, params);
@@ -248,10 +246,7 @@ TEST(VertexStageSimd, EqualsScalarOnThePlanes) {
       for (const float y : {-ky, 0.0f, ky, std::nextafter(ky, 0.0f)})
         for (const float z : {-1.0f, 0.0f, 1.0f, std::nextafter(1.0f, 2.0f), -std::nextafter(1.0f, 2.0f)})
           p.emplace_back(x, y, z);
-    SetupParams params;
-    params.width = width;
-    params.height = height;
-    params.reversed_z = reversed;
+    const SetupParams params = params_of(width, height, reversed);
     const Result want = run(false, p, p.size(), glm::mat4(1.0f), planes, params);
     int on_plane_outside = 0;
     for (size_t i = 0; i < p.size(); ++i) on_plane_outside += want.outcode[i] != 0;
