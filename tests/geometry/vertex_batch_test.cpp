@@ -72,6 +72,25 @@ SetupParams params_of(int width, int height, bool reversed = false) {
   return params;
 }
 
+// Whether the SIMD stage gives p the outcodes `want` on every target (the
+// first that differs, in the message); leaves the best target selected.
+testing::AssertionResult same_outcodes_on_every_target(const Result& want, const std::vector<glm::vec3>& p,
+                                                       const glm::mat4& m, const ClipPlanes& planes,
+                                                       const SetupParams& params) {
+  testing::AssertionResult result = testing::AssertionSuccess();
+  for (const std::string& target : simd_targets()) {
+    if (!set_simd_target(target)) return testing::AssertionFailure() << "target " << target << " refused";
+    const Result got = run(true, p, p.size(), m, planes, params);
+    for (size_t i = 0; i < p.size() && result; ++i)
+      if (want.outcode[i] != got.outcode[i])
+        result = testing::AssertionFailure() << target << " vertex " << i << ": outcode " << int(got.outcode[i])
+                                             << ", scalar " << int(want.outcode[i]);
+    if (!result) break;
+  }
+  set_simd_target("");
+  return result;
+}
+
 TEST(VertexStageSimd, EqualsScalarOnEveryTarget) {
   const std::vector<glm::vec3> p = test_positions();
   int inside = 0, outside = 0, nonfinite = 0;
@@ -156,13 +175,7 @@ TEST(VertexStageSimd, QuickInsideTestNeverHidesAnOutsidePoint) {
           p[size_t(at)] = o;
           const Result want = run(false, p, p.size(), m, planes, params);
           ASSERT_NE(want.outcode[size_t(at)], 0) << "not outside: " << o.x << " " << o.y << " " << o.z;
-          for (const std::string& target : simd_targets()) {
-            ASSERT_TRUE(set_simd_target(target));
-            const Result got = run(true, p, p.size(), m, planes, params);
-            for (size_t i = 0; i < p.size(); ++i)
-              ASSERT_EQ(want.outcode[i], got.outcode[i]) << target << " w " << w << " at " << at << " vertex " << i;
-          }
-          ASSERT_TRUE(set_simd_target(""));
+          ASSERT_TRUE(same_outcodes_on_every_target(want, p, m, planes, params)) << "w " << w << " at " << at;
         }
       }
     }
@@ -200,13 +213,7 @@ TEST(VertexStageSimd, QuickOutsideTestKeepsEveryBit) {
           p[size_t(at)] = probe;
           const Result want = run(false, p, p.size(), m, planes, params);
           (want.outcode[size_t(at)] ? outside : inside) += 1;
-          for (const std::string& target : simd_targets()) {
-            ASSERT_TRUE(set_simd_target(target));
-            const Result got = run(true, p, p.size(), m, planes, params);
-            for (size_t i = 0; i < p.size(); ++i)
-              ASSERT_EQ(want.outcode[i], got.outcode[i]) << target << " w " << w << " at " << at << " vertex " << i;
-          }
-          ASSERT_TRUE(set_simd_target(""));
+          ASSERT_TRUE(same_outcodes_on_every_target(want, p, m, planes, params)) << "w " << w << " at " << at;
         }
       }
     }
